@@ -1,0 +1,29 @@
+# The SDK: what a plugin author includes and links.
+configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/demogen/version.h @ONLY)
+
+add_library(demogen_sdk SHARED
+  src/config.cc
+  src/interfaces.cc
+  src/status.cc)
+add_library(demogen::sdk ALIAS demogen_sdk)
+set_target_properties(demogen_sdk PROPERTIES
+  OUTPUT_NAME demogen_sdk
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}
+  EXPORT_NAME sdk
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(demogen_sdk PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(demogen_sdk PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(demogen_sdk PUBLIC cxx_std_20)
+target_link_libraries(demogen_sdk PRIVATE tomlplusplus::tomlplusplus)
+# toml++ without exceptions; core uses the same setting, so the two agree on its types
+target_compile_definitions(demogen_sdk PRIVATE TOML_EXCEPTIONS=0)
+
+install(TARGETS demogen_sdk EXPORT demogenTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_BINARY_DIR}/generated/demogen/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/demogen)
