@@ -21,13 +21,21 @@ endif()
 
 include(GNUInstallDirs)
 set(DEMOGEN_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/demogen/plugins)
-# plugins of this build land in one folder, so the CLI finds them from the build tree
-set(DEMOGEN_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/plugins)
+# the build tree mirrors the install layout (bin/, lib/demogen/plugins/), so the CLI finds
+# its plugins the same way in both
+set(DEMOGEN_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/${DEMOGEN_PLUGIN_INSTALL_DIR})
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 find_package(Boost 1.74 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
+# toml++ header-only and without exceptions, the same way in every target that includes it
+# (Debian's shared build has only the exception-mode symbols)
+add_library(demogen_toml INTERFACE)
+target_compile_definitions(demogen_toml INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=0)
+get_target_property(_toml_includes tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(demogen_toml SYSTEM INTERFACE ${_toml_includes})
+install(TARGETS demogen_toml EXPORT demogenTargets)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)

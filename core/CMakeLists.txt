@@ -1,7 +1,13 @@
 # The host: plugin registry, configuration, run directories, task suite, pipeline stages.
 add_library(demogen_core SHARED
   src/config_file.cc
+  src/host.cc
+  src/job.cc
+  src/logging.cc
+  src/paths.cc
   src/plugin_registry.cc
+  src/run_config.cc
+  src/run_dir.cc
   src/schema.cc
   src/text.cc)
 add_library(demogen::core ALIAS demogen_core)
@@ -15,9 +21,9 @@ target_include_directories(demogen_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(demogen_core PRIVATE ${PROJECT_SOURCE_DIR}/sdk/src)
 target_link_libraries(demogen_core
-  PUBLIC demogen::sdk tomlplusplus::tomlplusplus
+  PUBLIC demogen::sdk demogen_toml
   PRIVATE Boost::headers spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-target_compile_definitions(demogen_core PUBLIC TOML_EXCEPTIONS=0)
+target_compile_definitions(demogen_core PRIVATE DEMOGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS demogen_core EXPORT demogenTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
@@ -25,3 +31,10 @@ install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tasks/CMakeLists.txt)
   add_subdirectory(tasks)
 endif()
+# the dataset layer (robomimic HDF5, mp4 videos)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/data/CMakeLists.txt)
+  add_subdirectory(data)
+endif()
+
+# the jobs (built on the task suite and the dataset layer)
+add_subdirectory(jobs)

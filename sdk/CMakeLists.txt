@@ -19,9 +19,7 @@ target_include_directories(demogen_sdk PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(demogen_sdk PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(demogen_sdk PUBLIC cxx_std_20)
-target_link_libraries(demogen_sdk PRIVATE tomlplusplus::tomlplusplus)
-# toml++ without exceptions; core uses the same setting, so the two agree on its types
-target_compile_definitions(demogen_sdk PRIVATE TOML_EXCEPTIONS=0)
+target_link_libraries(demogen_sdk PRIVATE $<BUILD_INTERFACE:demogen_toml>)
 
 install(TARGETS demogen_sdk EXPORT demogenTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

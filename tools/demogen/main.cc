@@ -1,0 +1,303 @@
+// demogen: the command-line front end. It parses arguments and calls core; nothing else.
+//
+// Exit codes: 0 success, 2 bad usage or configuration, 1 failure while running.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "demogen/core/config_file.h"
+#include "demogen/core/job.h"
+#include "demogen/core/jobs/builtin.h"
+#include "demogen/core/logging.h"
+#include "demogen/core/paths.h"
+#include "demogen/core/plugin_registry.h"
+#include "demogen/core/run_config.h"
+#include "demogen/core/text.h"
+
+namespace fs = std::filesystem;
+using demogen::Status;
+namespace core = demogen::core;
+
+namespace {
+
+constexpr int kOk = 0;
+constexpr int kRuntimeError = 1;
+constexpr int kUsageError = 2;
+
+int Fail(const Status& s, int code) {
+  std::cerr << "error: " << s.message() << "\n";
+  return code;
+}
+
+// exit code for a Status from config loading/validation: input problems are usage errors
+int ConfigExit(const Status& s) {
+  using demogen::StatusCode;
+  bool usage = s.code() == StatusCode::kInvalidArgument || s.code() == StatusCode::kNotFound ||
+               s.code() == StatusCode::kFailedPrecondition;
+  return Fail(s, usage ? kUsageError : kRuntimeError);
+}
+
+std::unique_ptr<core::PluginRegistry> MakeRegistry(const std::vector<std::string>& extra_paths) {
+  auto registry = std::make_unique<core::PluginRegistry>();
+  std::vector<std::string> abs;
+  for (const auto& p : extra_paths) abs.push_back(fs::absolute(p).lexically_normal().string());
+  auto dirs = core::PluginRegistry::DefaultSearchDirs({});
+  std::vector<core::SearchDir> all;
+  for (const auto& p : abs) all.push_back({p, "--plugin-path"});
+  all.insert(all.end(), dirs.begin(), dirs.end());
+  registry->SetSearchDirs(all);
+  return registry;
+}
+
+std::string FlagsText(uint64_t flags) {
+  std::vector<std::string> names;
+  if (flags & DEMOGEN_PLUGIN_FLAG_DETERMINISTIC) names.emplace_back("deterministic");
+  if (flags & DEMOGEN_PLUGIN_FLAG_THREAD_SAFE) names.emplace_back("thread-safe");
+  if (flags & DEMOGEN_PLUGIN_FLAG_NEEDS_GPU) names.emplace_back("needs-gpu");
+  if (flags & DEMOGEN_PLUGIN_FLAG_ORACLE) names.emplace_back("oracle");
+  return names.empty() ? "-" : core::Join(names, ",");
+}
+
+int PluginsList(const std::vector<std::string>& paths, bool json) {
+  auto registry = MakeRegistry(paths);
+  registry->LoadAll();
+  auto plugins = registry->List();
+  if (json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto* p : plugins) {
+      out.push_back({{"name", p->name}, {"kind", p->kind}, {"version", p->version}, {"library", p->library_path},
+                     {"description", p->description}, {"flags", FlagsText(p->flags)}});
+    }
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::printf("%-22s %-18s %-9s %s\n", "NAME", "KIND", "VERSION", "LIBRARY");
+    for (const auto* p : plugins) {
+      std::printf("%-22s %-18s %-9s %s\n", p->name.c_str(), p->kind.c_str(), p->version.c_str(), p->library_path.c_str());
+    }
+    if (plugins.empty()) {
+      std::printf("(no plugins found)\nsearched:\n");
+      for (const auto& d : registry->search_dirs()) std::printf("  %s  [%s]\n", d.path.c_str(), d.origin.c_str());
+    }
+  }
+  for (const auto& w : registry->warnings()) std::cerr << "warning: " << w << "\n";
+  for (const auto& r : registry->rejections()) {
+    if (r.plugin.empty()) std::cerr << "rejected: " << r.library_path << ": " << r.reason << "\n";
+  }
+  return kOk;
+}
+
+void PrintInfo(const core::PluginInfo& p) {
+  std::cout << "name         : " << p.name << "\n"
+            << "kind         : " << p.kind << " (interface version " << p.kind_api_version << ")\n"
+            << "version      : " << p.version << "\n"
+            << "description  : " << p.description << "\n"
+            << "flags        : " << FlagsText(p.flags) << "\n"
+            << "library      : " << p.library_path << "\n"
+            << "found via    : " << p.origin << "\n"
+            << "SDK version  : " << p.sdk_version << "\n"
+            << "toolchain    : " << p.toolchain << "\n"
+            << "config keys  :\n"
+            << (p.schema.empty() ? std::string("  (none)\n") : p.schema.Describe());
+}
+
+int PluginsInfo(const std::string& name, const std::vector<std::string>& paths, bool schema_only) {
+  auto registry = MakeRegistry(paths);
+  registry->LoadAll();
+  std::vector<std::string> names;
+  for (const auto* p : registry->List()) {
+    if (p->name == name) {
+      if (schema_only) std::cout << p->schema_text;
+      else PrintInfo(*p);
+      return kOk;
+    }
+    names.push_back(p->name);
+  }
+  return Fail(demogen::NotFoundError("no plugin named '" + name + "'" + core::DidYouMean(name, names) +
+                                     "; installed: " + (names.empty() ? "(none)" : core::Join(names))),
+              kUsageError);
+}
+
+int PluginsCheck(const std::string& library, const std::string& plugin, const std::string& config) {
+  std::string checker = (fs::path(core::ExecutableDir()) / "demogen-plugin-check").string();
+  if (!fs::exists(checker)) {
+    return Fail(demogen::NotFoundError("the conformance runner '" + checker +
+                                       "' is missing; build the target demogen-plugin-check"),
+                kRuntimeError);
+  }
+  std::vector<std::string> args = {checker, "--library", library};
+  if (!plugin.empty()) args.insert(args.end(), {"--plugin", plugin});
+  if (!config.empty()) args.insert(args.end(), {"--config", config});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(nullptr);
+  execv(checker.c_str(), argv.data());
+  return Fail(demogen::UnavailableError("cannot run '" + checker + "'"), kRuntimeError);
+}
+
+// loads FILE with --set overrides and resolves it (plugins found, every table validated)
+demogen::Expected<core::RunConfig> Resolve(const std::string& file, const std::vector<std::string>& sets,
+                                           core::PluginRegistry* registry) {
+  auto doc = core::LoadConfigFile(file);
+  if (!doc.ok()) return doc.status();
+  for (const auto& s : sets) {
+    Status applied = core::ApplyOverride(&*doc, s);
+    if (!applied.ok()) return applied;
+  }
+  return core::ResolveRunConfigForJob(std::move(*doc), registry);
+}
+
+int ConfigCheck(const std::string& file, const std::vector<std::string>& sets) {
+  core::PluginRegistry registry;
+  auto run = Resolve(file, sets, &registry);
+  if (!run.ok()) return ConfigExit(run.status());
+  std::cout << "ok: " << file << "\n";
+  for (const auto& [section, p] : run->plugins) {
+    std::cout << "  [" << section << "] " << p.info->name << " " << p.info->version << "  (" << p.info->library_path << ")\n";
+  }
+  std::cout << "  config hash " << run->Hash() << "\n";
+  return kOk;
+}
+
+int Run(const std::string& file, const std::vector<std::string>& sets, const std::string& out) {
+  core::PluginRegistry registry;
+  auto run = Resolve(file, sets, &registry);
+  if (!run.ok()) return ConfigExit(run.status());
+  core::InitLogging(run->log_level);
+  Status s = core::RunJob(*run, registry, out);
+  core::FlushLogs();
+  if (!s.ok()) return Fail(s, s.code() == demogen::StatusCode::kInvalidArgument ? kUsageError : kRuntimeError);
+  return kOk;
+}
+
+// the flags of a job verb, kept alive while CLI11 parses into them
+struct VerbState {
+  const core::Job* job = nullptr;
+  std::string base_config;
+  std::vector<std::string> values;  // one per job flag
+  std::vector<std::string> sets;
+  std::string out;
+};
+
+int RunVerb(const VerbState& v) {
+  std::string file = v.base_config.empty() ? (fs::path(core::ConfigsDir()) / v.job->default_config).string()
+                                           : v.base_config;
+  std::vector<std::string> sets = {"run.job=\"" + v.job->name + "\""};
+  for (size_t i = 0; i < v.job->flags.size(); ++i) {
+    const core::JobFlag& f = v.job->flags[i];
+    if (v.values[i].empty()) continue;
+    std::string value = v.values[i];
+    if (f.list) {
+      // "a,b" -> ["a", "b"]
+      std::string array = "[";
+      std::stringstream items(value);
+      bool first = true;
+      for (std::string item; std::getline(items, item, ',');) {
+        array += (first ? "\"" : ", \"") + item + "\"";
+        first = false;
+      }
+      value = array + "]";
+    }
+    sets.push_back(f.key + "=" + value);
+  }
+  sets.insert(sets.end(), v.sets.begin(), v.sets.end());
+  return Run(file, sets, v.out);
+}
+
+void AddJobVerbs(CLI::App& app, std::vector<std::unique_ptr<VerbState>>* states, int* result) {
+  for (const std::string& name : core::JobNames()) {
+    const core::Job* job = *core::FindJob(name);
+    if (job->default_config.empty()) continue;
+    auto state = std::make_unique<VerbState>();
+    state->job = job;
+    state->values.resize(job->flags.size());
+    auto* verb = app.add_subcommand(job->name, job->doc);
+    for (size_t i = 0; i < job->flags.size(); ++i) {
+      const core::JobFlag& f = job->flags[i];
+      verb->add_option("--" + f.name, state->values[i], f.help + "  (sets " + f.key + ")");
+    }
+    verb->add_option("--config", state->base_config,
+                     "Start from this run config instead of configs/" + job->default_config);
+    verb->add_option("--set", state->sets, "Override a value: dotted.key=value (repeatable)");
+    verb->add_option("--out", state->out, "Run directory to use instead of runs/<name>-<time>");
+    VerbState* raw = state.get();
+    verb->callback([raw, result] { *result = RunVerb(*raw); });
+    states->push_back(std::move(state));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  core::RegisterBuiltinJobs();
+  core::InitLogging("info");
+
+  CLI::App app{"demogen: teach a robot a novel skill from one sentence"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("demogen ") + core::HostSdkVersion());
+  int result = kOk;
+
+  // plugins
+  auto* plugins = app.add_subcommand("plugins", "List, describe and check plugins");
+  plugins->require_subcommand(1);
+  std::vector<std::string> plugin_paths;
+  bool json = false;
+  auto* list = plugins->add_subcommand("list", "List the plugins found (name, kind, version, library)");
+  list->add_option("--plugin-path", plugin_paths, "Extra directories to search (before DEMOGEN_PLUGIN_PATH)");
+  list->add_flag("--json", json, "Print JSON");
+  list->callback([&] { result = PluginsList(plugin_paths, json); });
+
+  std::string info_name;
+  bool schema_only = false;
+  auto* info = plugins->add_subcommand("info", "Show a plugin's descriptor and config schema");
+  info->add_option("name", info_name, "Plugin name")->required();
+  info->add_option("--plugin-path", plugin_paths, "Extra directories to search");
+  info->add_flag("--schema", schema_only, "Print only the config schema (TOML)");
+  info->callback([&] { result = PluginsInfo(info_name, plugin_paths, schema_only); });
+
+  std::string check_lib, check_plugin, check_config;
+  auto* check = plugins->add_subcommand("check", "Run the conformance kit on a plugin library");
+  check->add_option("library", check_lib, "Path of the plugin's .so")->required()->check(CLI::ExistingFile);
+  check->add_option("--plugin", check_plugin, "Only this plugin of the library");
+  check->add_option("--config", check_config, "TOML file with a [<plugin name>] table of test settings");
+  check->callback([&] { result = PluginsCheck(check_lib, check_plugin, check_config); });
+
+  // config
+  auto* config = app.add_subcommand("config", "Validate configurations");
+  config->require_subcommand(1);
+  std::string config_file;
+  std::vector<std::string> sets;
+  auto* ccheck = config->add_subcommand("check", "Validate a run config (and the plugins it names); runs nothing");
+  ccheck->add_option("file", config_file, "Run config (TOML)")->required();
+  ccheck->add_option("--set", sets, "Override a value: dotted.key=value (repeatable)");
+  ccheck->callback([&] { result = ConfigCheck(config_file, sets); });
+
+  // run
+  std::string out_dir;
+  auto* run = app.add_subcommand("run", "Run the job a config describes, in a new run directory");
+  run->add_option("file", config_file, "Run config (TOML)")->required();
+  run->add_option("--set", sets, "Override a value: dotted.key=value (repeatable)");
+  run->add_option("--out", out_dir, "Run directory to use instead of runs/<name>-<time>");
+  run->callback([&] { result = Run(config_file, sets, out_dir); });
+
+  // one verb per job, each a shortcut for a config
+  std::vector<std::unique_ptr<VerbState>> verb_states;
+  AddJobVerbs(app, &verb_states, &result);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? kOk : kUsageError;
+  }
+  return result;
+}
