@@ -30,7 +30,8 @@ std::string SourceMap::Get(std::string_view path) const {
 void SourceMap::Record(const toml::table& table, const std::string& prefix, const std::string& file) {
   for (const auto& [key, node] : table) {
     std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
-    const auto& where = node.source().begin;
+    // the key's own position (a value's position is after the '=')
+    const auto& where = key.source().begin.line > 0 ? key.source().begin : node.source().begin;
     Set(path, file + ":" + std::to_string(where.line) + ":" + std::to_string(where.column));
     if (const toml::table* sub = node.as_table()) Record(*sub, path, file);
   }

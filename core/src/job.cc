@@ -48,10 +48,16 @@ std::vector<std::string> JobNames() {
 }
 
 Expected<RunConfig> ResolveRunConfigForJob(ConfigDocument doc, PluginRegistry* registry) {
+  // a config that names no job is checked against the default job when it exists
   std::string job_name = "experts";
+  bool named = false;
   if (const toml::table* run = doc.table.get_as<toml::table>("run")) {
-    if (auto j = (*run)["job"].value<std::string>()) job_name = *j;
+    if (auto j = (*run)["job"].value<std::string>()) {
+      job_name = *j;
+      named = true;
+    }
   }
+  if (!named && !FindJob(job_name).ok()) return ResolveRunConfig(std::move(doc), registry);
   auto job = FindJob(job_name);
   if (!job.ok()) {
     std::string loc = doc.sources.Get("run.job");

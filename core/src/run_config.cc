@@ -207,23 +207,26 @@ Expected<RunConfig> ResolveRunConfig(ConfigDocument doc, PluginRegistry* registr
                        "(see `demogen plugins list`)");
     }
   }
-  if (!errors.empty()) return InvalidArgumentError(Join(errors, "\n"));
+  // go on to the plugins even after errors, so that every problem is reported at once
 
   RunConfig run;
   run.name = root["name"].value_or(std::string("run"));
   const toml::table& engine = *root.get_as<toml::table>("engine");
+  auto string_or = [](const toml::node& n, const std::string& fallback) { return n.value_or(fallback); };
   run.seed = engine["seed"].value_or(int64_t{0});
   run.log_level = engine["log_level"].value_or(std::string("info"));
   run.runs_dir = engine["runs_dir"].value_or(std::string("runs"));
   if (const toml::array* paths = engine.get_as<toml::array>("plugin_paths")) {
-    for (const auto& p : *paths) run.plugin_paths.push_back(ResolvePath(sources, "engine.plugin_paths", *p.value<std::string>()));
+    for (const auto& p : *paths) {
+      if (p.is_string()) run.plugin_paths.push_back(ResolvePath(sources, "engine.plugin_paths", string_or(p, "")));
+    }
   }
   registry->SetSearchDirs(PluginRegistry::DefaultSearchDirs(run.plugin_paths));
 
   // each kind section: find the plugin, check its version, validate its config table
   for (const auto& k : KnownKinds()) {
     toml::table* section = root.get_as<toml::table>(k.kind);
-    if (section == nullptr) continue;
+    if (section == nullptr || !(*section)["plugin"].is_string()) continue;  // already reported
     std::string name = (*section)["plugin"].value_or(std::string());
     std::string library = ResolvePath(sources, k.kind + ".library", (*section)["library"].value_or(std::string()));
     if (!library.empty()) section->insert_or_assign("library", library);
@@ -245,6 +248,7 @@ Expected<RunConfig> ResolveRunConfig(ConfigDocument doc, PluginRegistry* registr
       continue;
     }
     toml::table* config = section->get_as<toml::table>("config");
+    if (config == nullptr) continue;  // already reported: config must be a table
     size_t before = errors.size();
     info->schema.Validate(config, k.kind + ".config", sources, &errors);
     if (errors.size() != before) continue;

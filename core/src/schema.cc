@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -60,6 +62,15 @@ bool CheckType(const std::string& type, toml::node& n) {
 }
 
 std::string Text(const toml::node& n) {
+  if (auto d = n.value_exact<double>()) {
+    // the shortest text that reads back exactly, always with a decimal point
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.15g", *d);
+    if (std::strtod(buf, nullptr) != *d) std::snprintf(buf, sizeof buf, "%.17g", *d);
+    std::string t = buf;
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+    return t;
+  }
   std::ostringstream s;
   n.visit([&](const auto& v) { s << v; });
   return s.str();
@@ -131,8 +142,12 @@ void Schema::Validate(toml::table* table, const std::string& path, const SourceM
     return loc.empty() ? std::string() : loc + ": ";
   };
   // every given key must be declared and of its declared type, range and choices
+  std::vector<std::pair<uint32_t, std::string>> by_line;
+  for (const auto& [key, node] : *table) by_line.emplace_back(key.source().begin.line, std::string(key.str()));
+  std::stable_sort(by_line.begin(), by_line.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<std::string> given;
-  for (const auto& [key, node] : *table) given.emplace_back(key.str());
+  for (auto& [line, key] : by_line) given.push_back(std::move(key));
   for (const std::string& key : given) {
     std::string p = JoinPath(path, key);
     const toml::table* entry = table_.get_as<toml::table>(key);
@@ -152,6 +167,10 @@ void Schema::Validate(toml::table* table, const std::string& path, const SourceM
     if (type == "float" && value.is_integer()) {
       double d = static_cast<double>(value.as_integer()->get());
       table->insert_or_assign(key, d);
+    } else if (type == "float[]") {
+      toml::array floats;
+      for (double x : Numbers(value)) floats.push_back(x);
+      table->insert_or_assign(key, std::move(floats));
     }
     const toml::node& checked = *table->get(key);
     auto lo = entry->get("min");

@@ -1,1 +1,24 @@
+# The conformance kit: an OBJECT library (a static archive would drop the TEST_P suites)
+# and the runner demogen-plugin-check.
+find_package(GTest REQUIRED)
 
+add_library(demogen_testkit OBJECT
+  src/conformance.cc
+  src/generic_suite.cc)
+add_library(demogen::testkit ALIAS demogen_testkit)
+set_target_properties(demogen_testkit PROPERTIES EXPORT_NAME testkit)
+target_include_directories(demogen_testkit PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(demogen_testkit PRIVATE ${PROJECT_SOURCE_DIR}/sdk/src)
+target_link_libraries(demogen_testkit PUBLIC demogen::core GTest::gtest GTest::gmock)
+
+add_executable(demogen-plugin-check src/plugin_check_main.cc)
+target_link_libraries(demogen-plugin-check PRIVATE demogen_testkit)
+set_target_properties(demogen-plugin-check PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+set_target_properties(demogen-plugin-check PROPERTIES EXPORT_NAME plugin-check)
+add_executable(demogen::plugin-check ALIAS demogen-plugin-check)
+
+install(TARGETS demogen_testkit EXPORT demogenTargets OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/demogen/testkit)
+install(TARGETS demogen-plugin-check EXPORT demogenTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -112,8 +113,10 @@ inline std::string TomlString(const std::string& s) {
 inline std::string TomlFloat(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  // the shortest of %.15g / %.17g that reads back exactly
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
   std::string s = buf;
   if (s.find_first_of(".eE") == std::string::npos) s += ".0";
   return s;
@@ -143,22 +146,32 @@ class SchemaWriter {
     text_ += std::string("type = \"") + internal::FieldType<T>::kName + "\"\n";
     text_ += "doc = " + internal::TomlString(doc) + "\n";
     required_ = false;
-    (Apply(options), ...);
+    (Apply<T>(options), ...);
     if (!required_) text_ += "default = " + internal::TomlValue(*field) + "\n";
     text_ += "\n";
   }
   const std::string& text() const { return text_; }
 
  private:
+  template <typename T>
   void Apply(const Range& r) {
-    if (std::isfinite(r.min)) text_ += "min = " + internal::TomlFloat(r.min) + "\n";
-    if (std::isfinite(r.max)) text_ += "max = " + internal::TomlFloat(r.max) + "\n";
+    // integer fields get integer bounds
+    constexpr bool kIntegral = std::is_integral_v<T> || std::is_same_v<T, std::vector<int64_t>>;
+    auto bound = [](double v) {
+      return kIntegral ? std::to_string(static_cast<int64_t>(v)) : internal::TomlFloat(v);
+    };
+    if (std::isfinite(r.min)) text_ += "min = " + bound(r.min) + "\n";
+    if (std::isfinite(r.max)) text_ += "max = " + bound(r.max) + "\n";
   }
+  template <typename T>
   void Apply(const Required&) {
     required_ = true;
     text_ += "required = true\n";
   }
-  void Apply(const Choices& c) { text_ += "choices = " + internal::TomlValue(c.values) + "\n"; }
+  template <typename T>
+  void Apply(const Choices& c) {
+    text_ += "choices = " + internal::TomlValue(c.values) + "\n";
+  }
 
   std::string text_;
   bool required_ = false;
@@ -174,6 +187,7 @@ class ConfigReader {
 
   template <typename T, typename... Options>
   void Visit(const char* name, T* field, const char*, const Options&... options) {
+    visited_.emplace_back(name);
     if (!status_.ok()) return;
     if (!config_.Has(name)) {
       bool required = (std::is_same_v<Options, Required> || ...);
@@ -181,10 +195,27 @@ class ConfigReader {
       return;
     }
     Status s = Read(name, field);
-    if (s.ok()) ((s = Check(name, *field, options), s.ok()) && ...);
+    ((s = s.ok() ? Check(name, *field, options) : s), ...);
     status_ = s;
   }
   const Status& status() const { return status_; }
+
+  /// After the visit: an error for every key of the table the struct does not declare.
+  Status CheckNoUnknownKeys() const {
+    if (!status_.ok()) return status_;
+    for (const std::string& key : config_.Keys()) {
+      bool known = false;
+      for (const std::string& v : visited_) known = known || v == key;
+      if (!known) {
+        std::string list;
+        for (const std::string& v : visited_) list += (list.empty() ? "" : ", ") + v;
+        return InvalidArgumentError("unknown config key '" + key + "'" +
+                                    (list.empty() ? std::string("; this plugin takes no keys")
+                                                  : "; known keys: " + list));
+      }
+    }
+    return OkStatus();
+  }
 
  private:
   Status Read(const char* name, bool* f) { return Assign(config_.GetBool(name), f); }
@@ -249,6 +280,7 @@ class ConfigReader {
 
   const Config& config_;
   Status status_;
+  std::vector<std::string> visited_;
 };
 
 /// The schema text of config struct `C` with its default values.
@@ -266,7 +298,8 @@ Expected<C> ReadConfig(const Config& config) {
   C value{};
   ConfigReader reader(config);
   value.Serialize(&reader);
-  if (!reader.status().ok()) return reader.status();
+  Status s = reader.CheckNoUnknownKeys();
+  if (!s.ok()) return s;
   return value;
 }
 

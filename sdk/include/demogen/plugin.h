@@ -158,8 +158,9 @@ __attribute__((visibility("hidden"))) inline const DemogenPluginLibrary* Library
   static_assert(true, "")
 
 /// Emits the library's one exported symbol. Use exactly once per plugin library.
-#define DEMOGEN_PLUGIN_LIBRARY()                                                      \
-  extern "C" __attribute__((visibility("default"), section(DEMOGEN_PLUGIN_SECTION), used)) \
-  const void* demogen_plugin_entry_v1 =                                               \
-      reinterpret_cast<const void*>(&::demogen::internal::LibraryEntry);              \
+#define DEMOGEN_PLUGIN_LIBRARY()                                                         \
+  extern "C" {                                                                           \
+  __attribute__((visibility("default"), section(DEMOGEN_PLUGIN_SECTION), used)) const void* \
+      demogen_plugin_entry_v1 = reinterpret_cast<const void*>(&::demogen::internal::LibraryEntry); \
+  }                                                                                      \
   static_assert(true, "")
