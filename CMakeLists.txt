@@ -20,6 +20,8 @@ if(CCACHE_PROGRAM)
 endif()
 
 include(GNUInstallDirs)
+# installed libraries find each other next to themselves
+set(CMAKE_INSTALL_RPATH "$ORIGIN")
 set(DEMOGEN_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/demogen/plugins)
 # the build tree mirrors the install layout (bin/, lib/demogen/plugins/), so the CLI finds
 # its plugins the same way in both
@@ -66,4 +68,5 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/demogenConfigVersion.cmake
 install(FILES ${CMAKE_BINARY_DIR}/demogenConfig.cmake ${CMAKE_BINARY_DIR}/demogenConfigVersion.cmake
   sdk/cmake/DemogenPlugin.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demogen)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demogen/configs)
 install(EXPORT demogenTargets NAMESPACE demogen:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demogen)
