@@ -27,7 +27,8 @@ std::vector<std::string> ClosestMatches(std::string_view word, const std::vector
   std::vector<std::pair<int, std::string>> scored;
   for (const auto& c : candidates) {
     int d = EditDistance(word, c);
-    bool contains = word.size() >= 3 && c.find(word) != std::string::npos;
+    bool contains = (word.size() >= 3 && c.find(word) != std::string::npos) ||
+                    (c.size() >= 3 && word.find(c) != std::string::npos);
     if (d <= limit || contains) scored.emplace_back(contains ? std::min(d, limit) : d, c);
   }
   std::stable_sort(scored.begin(), scored.end(),

@@ -1,10 +1,16 @@
 // The built-in jobs.
 #include "demogen/core/jobs/builtin.h"
 
+#include <mutex>
+
 #include "demogen/core/job.h"
+#include "experts_job.h"
 
 namespace demogen::core {
 
-void RegisterBuiltinJobs() {}
+void RegisterBuiltinJobs() {
+  static std::once_flag once;
+  std::call_once(once, [] { RegisterJob(ExpertsJob(), ExpertsSchema()); });
+}
 
 }  // namespace demogen::core

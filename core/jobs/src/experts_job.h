@@ -1,0 +1,21 @@
+// The experts job, and the task selection other jobs share (not installed).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "demogen/core/job.h"
+#include "demogen/core/tasks/task_suite.h"
+
+namespace demogen::core {
+
+/// Task names or set names -> task definitions, in order, without repeats.
+Expected<std::vector<const tasks::TaskDefinition*>> SelectTasks(const tasks::TaskSuite& suite,
+                                                                const std::vector<std::string>& names);
+/// The task suite a job section's `tasks_dir` names (empty: the shipped configs/tasks).
+Expected<tasks::TaskSuite> LoadSuite(const Config& section);
+
+Job ExpertsJob();
+std::string ExpertsSchema();
+
+}  // namespace demogen::core
