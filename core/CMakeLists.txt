@@ -6,6 +6,7 @@ add_library(demogen_core SHARED
   src/logging.cc
   src/paths.cc
   src/plugin_registry.cc
+  src/progress.cc
   src/run_config.cc
   src/run_dir.cc
   src/schema.cc

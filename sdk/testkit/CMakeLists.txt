@@ -4,14 +4,15 @@ find_package(GTest REQUIRED)
 
 add_library(demogen_testkit OBJECT
   src/conformance.cc
-  src/generic_suite.cc)
+  src/generic_suite.cc
+  src/simulator_suite.cc)
 add_library(demogen::testkit ALIAS demogen_testkit)
 set_target_properties(demogen_testkit PROPERTIES EXPORT_NAME testkit)
 target_include_directories(demogen_testkit PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(demogen_testkit PRIVATE ${PROJECT_SOURCE_DIR}/sdk/src)
-target_link_libraries(demogen_testkit PUBLIC demogen::core GTest::gtest GTest::gmock)
+target_link_libraries(demogen_testkit PUBLIC demogen::core demogen::tasks GTest::gtest GTest::gmock)
 
 add_executable(demogen-plugin-check src/plugin_check_main.cc)
 target_link_libraries(demogen-plugin-check PRIVATE demogen_testkit)

@@ -1,0 +1,210 @@
+// HDF5 helpers: identifiers, error capture, scalar attributes.
+#include "hdf5_util.h"
+
+#include <cstring>
+
+namespace demogen::core::data::internal {
+
+bool H5Id::reset() {
+  if (id_ < 0) return true;
+  herr_t rc = -1;
+  // close with the call matching the identifier's kind
+  switch (H5Iget_type(id_)) {
+    case H5I_FILE: rc = H5Fclose(id_); break;
+    case H5I_GROUP: rc = H5Gclose(id_); break;
+    case H5I_DATASET: rc = H5Dclose(id_); break;
+    case H5I_DATASPACE: rc = H5Sclose(id_); break;
+    case H5I_DATATYPE: rc = H5Tclose(id_); break;
+    case H5I_GENPROP_LST: rc = H5Pclose(id_); break;
+    case H5I_ATTR: rc = H5Aclose(id_); break;
+    default: rc = H5Idec_ref(id_) < 0 ? -1 : 0; break;
+  }
+  id_ = H5I_INVALID_HID;
+  return rc >= 0;
+}
+
+QuietHdf5::QuietHdf5() {
+  H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+QuietHdf5::~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+
+std::string TakeHdf5Error() {
+  // walked from the API call inward; the first two entries say what failed and why
+  std::vector<std::string> messages;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_DOWNWARD,
+      [](unsigned, const H5E_error2_t* err, void* data) -> herr_t {
+        auto* out = static_cast<std::vector<std::string>*>(data);
+        if (err->desc != nullptr && std::strlen(err->desc) > 0 && out->size() < 2) {
+          out->emplace_back(err->desc);
+        }
+        return 0;
+      },
+      &messages);
+  H5Eclear2(H5E_DEFAULT);
+  std::string text;
+  for (const auto& m : messages) {
+    if (!text.empty()) text += ": ";
+    text += m;
+  }
+  return text;
+}
+
+Status Hdf5Error(StatusCode code, std::string what) {
+  std::string reason = TakeHdf5Error();
+  if (!reason.empty()) what += " (HDF5: " + reason + ")";
+  return Status(code, std::move(what));
+}
+
+bool Exists(hid_t loc, std::string_view name) {
+  std::string n(name);
+  // check each path component, as H5Lexists requires the parents to exist
+  size_t start = 0;
+  while (true) {
+    size_t slash = n.find('/', start);
+    std::string prefix = n.substr(0, slash);
+    if (H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return false;
+    }
+    if (slash == std::string::npos) return true;
+    start = slash + 1;
+  }
+}
+
+bool HasAttr(hid_t obj, std::string_view name) {
+  htri_t r = H5Aexists(obj, std::string(name).c_str());
+  if (r < 0) H5Eclear2(H5E_DEFAULT);
+  return r > 0;
+}
+
+namespace {
+
+// creates (replacing) a scalar attribute of `type` and writes `value` as `mem_type`
+Status WriteScalarAttr(hid_t obj, std::string_view name, hid_t file_type, hid_t mem_type,
+                       const void* value) {
+  std::string n(name);
+  if (HasAttr(obj, n) && H5Adelete(obj, n.c_str()) < 0) {
+    return Hdf5Error(StatusCode::kInternal, "cannot replace attribute '" + n + "'");
+  }
+  H5Id space(H5Screate(H5S_SCALAR));
+  H5Id attr(H5Acreate2(obj, n.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT));
+  if (!attr.valid() || H5Awrite(attr.get(), mem_type, value) < 0) {
+    return Hdf5Error(StatusCode::kInternal, "cannot write attribute '" + n + "'");
+  }
+  return OkStatus();
+}
+
+// opens an attribute or returns an invalid id
+H5Id OpenAttr(hid_t obj, std::string_view name) {
+  if (!HasAttr(obj, name)) return H5Id();
+  H5Id attr(H5Aopen(obj, std::string(name).c_str(), H5P_DEFAULT));
+  if (!attr.valid()) H5Eclear2(H5E_DEFAULT);
+  return attr;
+}
+
+// reads a numeric scalar attribute converted to `mem_type`
+template <typename T>
+std::optional<T> ReadNumberAttr(hid_t obj, std::string_view name, hid_t mem_type) {
+  H5Id attr = OpenAttr(obj, name);
+  if (!attr.valid()) return std::nullopt;
+  H5Id type(H5Aget_type(attr.get()));
+  H5T_class_t cls = H5Tget_class(type.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) return std::nullopt;
+  H5Id space(H5Aget_space(attr.get()));
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) return std::nullopt;
+  T value{};
+  if (H5Aread(attr.get(), mem_type, &value) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return std::nullopt;
+  }
+  return value;
+}
+
+}  // namespace
+
+Status WriteStringAttr(hid_t obj, std::string_view name, std::string_view value) {
+  // variable-length UTF-8, which h5py reads as str
+  H5Id type(H5Tcopy(H5T_C_S1));
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  std::string copy(value);
+  const char* ptr = copy.c_str();
+  return WriteScalarAttr(obj, name, type.get(), type.get(), &ptr);
+}
+
+Status WriteInt64Attr(hid_t obj, std::string_view name, int64_t value) {
+  return WriteScalarAttr(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value);
+}
+
+Status WriteUint64Attr(hid_t obj, std::string_view name, uint64_t value) {
+  return WriteScalarAttr(obj, name, H5T_STD_U64LE, H5T_NATIVE_UINT64, &value);
+}
+
+Status WriteDoubleAttr(hid_t obj, std::string_view name, double value) {
+  return WriteScalarAttr(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
+}
+
+std::optional<std::string> ReadStringAttr(hid_t obj, std::string_view name) {
+  H5Id attr = OpenAttr(obj, name);
+  if (!attr.valid()) return std::nullopt;
+  H5Id type(H5Aget_type(attr.get()));
+  if (H5Tget_class(type.get()) != H5T_STRING) return std::nullopt;
+  H5Id space(H5Aget_space(attr.get()));
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) return std::nullopt;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    // variable-length: HDF5 allocates the buffer, we free it
+    H5Id mem(H5Tcopy(H5T_C_S1));
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    char* ptr = nullptr;
+    if (H5Aread(attr.get(), mem.get(), &ptr) < 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return std::nullopt;
+    }
+    std::string value = ptr != nullptr ? std::string(ptr) : std::string();
+    H5free_memory(ptr);
+    return value;
+  }
+  // fixed-length (numpy bytes): may be padded with NULs
+  size_t size = H5Tget_size(type.get());
+  std::string buffer(size, '\0');
+  if (H5Aread(attr.get(), type.get(), buffer.data()) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return std::nullopt;
+  }
+  buffer.resize(std::strlen(buffer.c_str()));
+  return buffer;
+}
+
+std::optional<int64_t> ReadInt64Attr(hid_t obj, std::string_view name) {
+  return ReadNumberAttr<int64_t>(obj, name, H5T_NATIVE_INT64);
+}
+
+std::optional<uint64_t> ReadUint64Attr(hid_t obj, std::string_view name) {
+  return ReadNumberAttr<uint64_t>(obj, name, H5T_NATIVE_UINT64);
+}
+
+std::optional<double> ReadDoubleAttr(hid_t obj, std::string_view name) {
+  return ReadNumberAttr<double>(obj, name, H5T_NATIVE_DOUBLE);
+}
+
+std::optional<std::vector<hsize_t>> Dims(hid_t dataset) {
+  H5Id space(H5Dget_space(dataset));
+  if (!space.valid()) {
+    H5Eclear2(H5E_DEFAULT);
+    return std::nullopt;
+  }
+  int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return std::nullopt;
+  }
+  std::vector<hsize_t> dims(static_cast<size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+}  // namespace demogen::core::data::internal
