@@ -1,6 +1,7 @@
 # The jobs `demogen run` performs: scripted experts, data collection, ...
 add_library(demogen_jobs SHARED
   src/builtin.cc
+  src/collect_job.cc
   src/experts_job.cc)
 add_library(demogen::jobs ALIAS demogen_jobs)
 set_target_properties(demogen_jobs PROPERTIES OUTPUT_NAME demogen_jobs EXPORT_NAME jobs
@@ -8,6 +9,6 @@ set_target_properties(demogen_jobs PROPERTIES OUTPUT_NAME demogen_jobs EXPORT_NA
 target_include_directories(demogen_jobs PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(demogen_jobs PUBLIC demogen::core PRIVATE demogen::tasks nlohmann_json::nlohmann_json)
+target_link_libraries(demogen_jobs PUBLIC demogen::core PRIVATE demogen::tasks demogen::data nlohmann_json::nlohmann_json)
 install(TARGETS demogen_jobs EXPORT demogenTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

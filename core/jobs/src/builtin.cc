@@ -4,13 +4,17 @@
 #include <mutex>
 
 #include "demogen/core/job.h"
+#include "collect_job.h"
 #include "experts_job.h"
 
 namespace demogen::core {
 
 void RegisterBuiltinJobs() {
   static std::once_flag once;
-  std::call_once(once, [] { RegisterJob(ExpertsJob(), ExpertsSchema()); });
+  std::call_once(once, [] {
+    RegisterJob(ExpertsJob(), ExpertsSchema());
+    RegisterJob(CollectJob(), CollectSchema());
+  });
 }
 
 }  // namespace demogen::core

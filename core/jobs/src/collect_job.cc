@@ -1,0 +1,312 @@
+// The collect job: expert demonstrations as robomimic HDF5 datasets plus mp4 videos, as in the
+// paper's data collection (20 trials per task, epsilon-greedy p = 0.1, 500 steps).
+#include "collect_job.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "demogen/core/data/dataset_writer.h"
+#include "demogen/core/data/video_writer.h"
+#include "demogen/core/logging.h"
+#include "demogen/core/progress.h"
+#include "demogen/core/tasks/expert.h"
+#include "demogen/core/tasks/task_env.h"
+#include "demogen/simulator.h"
+#include "experts_job.h"
+
+namespace demogen::core {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kSchema = R"schema(
+[tasks]
+type = "string[]"
+doc = "task names or task-set names (all, fold1, fold2, a group such as door)"
+default = ["all"]
+
+[episodes]
+type = "int"
+doc = "demonstrations (trials) per task"
+default = 20
+min = 1
+max = 100000
+
+[epsilon]
+type = "float"
+doc = "probability that a step's action is replaced by a uniform random one"
+default = 0.1
+min = 0.0
+max = 1.0
+
+[max_steps]
+type = "int"
+doc = "steps per demonstration (the task horizon is 500)"
+default = 500
+min = 1
+max = 500
+
+[steps_after_success]
+type = "int"
+doc = "end a demonstration this many steps after its first success; -1 runs to max_steps"
+default = -1
+min = -1
+
+[first_seed]
+type = "int"
+doc = "seed of the first demonstration; demo i uses first_seed + i (plus engine.seed)"
+default = 0
+min = 0
+
+[images]
+type = "bool"
+doc = "render a frame per step into obs/<camera>_image"
+default = true
+
+[videos]
+type = "bool"
+doc = "also write an mp4 per demonstration for people to watch"
+default = true
+
+[camera]
+type = "string"
+doc = "camera name: the dataset key is obs/<camera>_image"
+default = "agentview"
+
+[width]
+type = "int"
+doc = "frame width in pixels (the paper uses 512)"
+default = 128
+min = 16
+max = 512
+
+[height]
+type = "int"
+doc = "frame height in pixels (the paper uses 512)"
+default = 128
+min = 16
+max = 512
+
+[azimuth]
+type = "float"
+doc = "free camera azimuth in degrees"
+default = 145.0
+
+[elevation]
+type = "float"
+doc = "free camera elevation in degrees"
+default = -25.0
+min = -90.0
+max = 90.0
+
+[distance]
+type = "float"
+doc = "free camera distance from lookat in metres"
+default = 1.5
+min = 0.1
+max = 10.0
+
+[lookat]
+type = "float[]"
+doc = "point the free camera looks at (x, y, z)"
+default = [0.0, 0.65, 0.1]
+
+[fovy]
+type = "float"
+doc = "vertical field of view in degrees"
+default = 45.0
+min = 5.0
+max = 150.0
+
+[high_quality]
+type = "bool"
+doc = "shadows and multisampling (slow on CPU)"
+default = false
+
+[compression_level]
+type = "int"
+doc = "deflate level of image datasets (0 none ... 9 smallest; 1 is much faster than 4 at 512x512)"
+default = 4
+min = 0
+max = 9
+
+[tasks_dir]
+type = "string"
+doc = "folder of task files; empty: the shipped configs/tasks"
+default = ""
+)schema";
+
+struct CollectSettings {
+  int episodes = 20;
+  double epsilon = 0.1;
+  int max_steps = 500;
+  int steps_after_success = -1;
+  uint64_t first_seed = 0;
+  bool images = true;
+  bool videos = true;
+  std::string camera_name;
+  Camera camera;
+  int compression_level = 4;
+};
+
+Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
+  CollectSettings c;
+  c.episodes = static_cast<int>(*s.GetInt("episodes"));
+  c.epsilon = *s.GetDouble("epsilon");
+  c.max_steps = static_cast<int>(*s.GetInt("max_steps"));
+  c.steps_after_success = static_cast<int>(*s.GetInt("steps_after_success"));
+  c.first_seed = static_cast<uint64_t>(*s.GetInt("first_seed") + engine_seed);
+  c.images = *s.GetBool("images");
+  c.videos = *s.GetBool("videos");
+  c.camera_name = *s.GetString("camera");
+  c.camera.width = static_cast<int>(*s.GetInt("width"));
+  c.camera.height = static_cast<int>(*s.GetInt("height"));
+  c.camera.azimuth = *s.GetDouble("azimuth");
+  c.camera.elevation = *s.GetDouble("elevation");
+  c.camera.distance = *s.GetDouble("distance");
+  c.camera.fovy = *s.GetDouble("fovy");
+  c.camera.high_quality = *s.GetBool("high_quality");
+  auto lookat = *s.GetDoubleArray("lookat");
+  if (lookat.size() != 3) return InvalidArgumentError("collect.lookat: expected 3 numbers (x, y, z)");
+  c.camera.lookat = {lookat[0], lookat[1], lookat[2]};
+  c.compression_level = static_cast<int>(*s.GetInt("compression_level"));
+  if (c.videos && !c.images) return InvalidArgumentError("collect.videos needs collect.images = true");
+  return c;
+}
+
+struct DemoOutcome {
+  bool success = false;
+  int steps = 0;
+  int first_success = -1;
+};
+
+// one demonstration: expert (epsilon-greedy) actions, streamed into the writer and the video
+Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c, uint64_t seed,
+                                  data::DatasetWriter& writer, const std::string& video_path) {
+  DemoOutcome out;
+  DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> obs, env.Reset(seed));
+  tasks::EpsilonGreedyExpert expert(env.task(), c.epsilon, seed ^ 0x9e3779b97f4a7c15ULL);
+  DEMOGEN_RETURN_IF_ERROR(writer.BeginDemo({env.task().info, seed, "expert"}));
+  std::unique_ptr<data::VideoWriter> video;
+  if (c.videos) {
+    DEMOGEN_ASSIGN_OR_RETURN(data::VideoWriter v, data::VideoWriter::Create(video_path, c.camera.width, c.camera.height,
+                                                                            data::VideoOptions{}));
+    video = std::make_unique<data::VideoWriter>(std::move(v));
+  }
+  for (int t = 0; t < c.max_steps; ++t) {
+    std::map<std::string, Image> frames;
+    if (c.images) {
+      DEMOGEN_ASSIGN_OR_RETURN(Image frame, env.simulator().Render(c.camera));
+      if (video) DEMOGEN_RETURN_IF_ERROR(video->Write(frame));
+      frames.emplace(c.camera_name, std::move(frame));
+    }
+    DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert.Act(obs));
+    DEMOGEN_ASSIGN_OR_RETURN(tasks::StepResult step, env.Step(action));
+    DEMOGEN_RETURN_IF_ERROR(writer.AppendStep(obs, action, step.reward, step.success, frames));
+    obs = std::move(step.observation);
+    out.steps = t + 1;
+    if (step.success && out.first_success < 0) {
+      out.first_success = t + 1;
+      out.success = true;
+    }
+    if (out.first_success > 0 && c.steps_after_success >= 0 && t + 1 >= out.first_success + c.steps_after_success) {
+      break;
+    }
+  }
+  DEMOGEN_RETURN_IF_ERROR(writer.EndDemo(obs).status());
+  if (video) DEMOGEN_RETURN_IF_ERROR(video->Close());
+  return out;
+}
+
+}  // namespace
+
+Status RunCollectJob(JobContext& context) {
+  DEMOGEN_ASSIGN_OR_RETURN(Config section, context.config().Section("collect"));
+  DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskSuite suite, LoadSuite(section));
+  DEMOGEN_ASSIGN_OR_RETURN(auto names, section.GetStringArray("tasks"));
+  DEMOGEN_ASSIGN_OR_RETURN(auto selected, SelectTasks(suite, names));
+  DEMOGEN_ASSIGN_OR_RETURN(CollectSettings c, ReadSettings(section, context.config().seed));
+  DEMOGEN_ASSIGN_OR_RETURN(auto simulator, context.Create<Simulator>());
+  const std::string backend = context.config().plugins.at("simulator").info->name;
+  const fs::path datasets = fs::path(context.run_dir().path()) / "datasets";
+  const fs::path videos = fs::path(context.run_dir().path()) / "videos";
+  std::error_code ec;
+  fs::create_directories(datasets, ec);
+  if (c.videos) fs::create_directories(videos, ec);
+
+  HostLog().Info("collect: " + std::to_string(selected.size()) + " tasks x " + std::to_string(c.episodes) +
+                 " demos on " + backend + ", epsilon " + std::to_string(c.epsilon) + ", " +
+                 std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height) + " frames");
+  nlohmann::json summary = {{"simulator", backend}, {"episodes_per_task", c.episodes}, {"epsilon", c.epsilon},
+                            {"config_hash", context.config().Hash()}, {"tasks", nlohmann::json::object()}};
+  Progress progress("collect", static_cast<int64_t>(selected.size()) * c.episodes, "demos");
+  for (const tasks::TaskDefinition* task : selected) {
+    DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskEnv env, tasks::TaskEnv::Create(*simulator, *task));
+    nlohmann::json kwargs = {{"simulator", backend},
+                             {"horizon", task->horizon},
+                             {"max_steps", c.max_steps},
+                             {"epsilon", c.epsilon},
+                             {"camera", {{"name", c.camera_name},
+                                         {"width", c.camera.width},
+                                         {"height", c.camera.height},
+                                         {"azimuth", c.camera.azimuth},
+                                         {"elevation", c.camera.elevation},
+                                         {"distance", c.camera.distance},
+                                         {"lookat", c.camera.lookat},
+                                         {"fovy", c.camera.fovy}}},
+                             {"task_file", task->source_file}};
+    DEMOGEN_ASSIGN_OR_RETURN(std::string env_args, data::MakeEnvArgs(task->info.name, 2, kwargs.dump()));
+    data::DatasetInfo info;
+    info.env_args = env_args;
+    info.provenance = "expert";
+    info.fps = 80.0;
+    info.compression_level = c.compression_level;
+    info.attributes = {{"config_hash", context.config().Hash()}, {"simulator", backend}};
+    const fs::path file = datasets / (task->info.name + ".hdf5");
+    DEMOGEN_ASSIGN_OR_RETURN(data::DatasetWriter writer, data::DatasetWriter::Create(file, info));
+    if (c.videos) fs::create_directories(videos / task->info.name, ec);
+    int successes = 0;
+    for (int e = 0; e < c.episodes; ++e) {
+      const uint64_t seed = c.first_seed + static_cast<uint64_t>(e);
+      std::string video = (videos / task->info.name / ("demo_" + std::to_string(e) + ".mp4")).string();
+      auto demo = CollectDemo(env, c, seed, writer, video);
+      if (!demo.ok()) return demo.status().WithPrefix(task->info.name + " demo " + std::to_string(e));
+      successes += demo->success ? 1 : 0;
+      progress.Tick(1, task->info.name);
+    }
+    DEMOGEN_RETURN_IF_ERROR(writer.Commit());
+    summary["tasks"][task->info.name] = {{"dataset", file.string()}, {"demos", c.episodes}, {"successes", successes}};
+    nlohmann::json metric = {{"event", "collect.task"}, {"task", task->info.name}, {"demos", c.episodes},
+                             {"successes", successes}, {"dataset", file.string()}};
+    DEMOGEN_RETURN_IF_ERROR(context.run_dir().AppendMetric(metric.dump()));
+  }
+  progress.Finish();
+  DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("collect.json", summary.dump(2) + "\n"));
+  std::printf("collected %zu task datasets in %s\n", selected.size(), datasets.string().c_str());
+  return OkStatus();
+}
+
+Job CollectJob() {
+  Job job;
+  job.name = "collect";
+  job.doc = "Collect expert demonstrations (robomimic HDF5 datasets and mp4 videos)";
+  job.required_kinds = {"simulator"};
+  job.run = RunCollectJob;
+  job.default_config = "collect.toml";
+  job.flags = {
+      {"simulator", "simulator.plugin", "simulator plugin (simulator-mujoco, simulator-bullet, ...)", false},
+      {"tasks", "collect.tasks", "comma-separated task or set names (all, fold1, fold2, door, ...)", true},
+      {"episodes", "collect.episodes", "demonstrations per task", false},
+      {"epsilon", "collect.epsilon", "probability of a random action per step", false},
+      {"width", "collect.width", "frame width", false},
+      {"height", "collect.height", "frame height", false},
+  };
+  return job;
+}
+
+std::string CollectSchema() { return kSchema; }
+
+}  // namespace demogen::core
