@@ -2,6 +2,7 @@
 // paper's data collection (20 trials per task, epsilon-greedy p = 0.1, 500 steps).
 #include "collect_job.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -178,6 +179,7 @@ Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
 }
 
 struct DemoOutcome {
+  std::string name;  // demo_N
   bool success = false;
   int steps = 0;
   int first_success = -1;
@@ -216,7 +218,7 @@ Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c,
       break;
     }
   }
-  DEMOGEN_RETURN_IF_ERROR(writer.EndDemo(obs).status());
+  DEMOGEN_ASSIGN_OR_RETURN(out.name, writer.EndDemo(obs));
   if (video) DEMOGEN_RETURN_IF_ERROR(video->Close());
   return out;
 }
@@ -269,14 +271,22 @@ Status RunCollectJob(JobContext& context) {
     DEMOGEN_ASSIGN_OR_RETURN(data::DatasetWriter writer, data::DatasetWriter::Create(file, info));
     if (c.videos) fs::create_directories(videos / task->info.name, ec);
     int successes = 0;
+    std::vector<std::string> demo_names;
     for (int e = 0; e < c.episodes; ++e) {
       const uint64_t seed = c.first_seed + static_cast<uint64_t>(e);
       std::string video = (videos / task->info.name / ("demo_" + std::to_string(e) + ".mp4")).string();
       auto demo = CollectDemo(env, c, seed, writer, video);
       if (!demo.ok()) return demo.status().WithPrefix(task->info.name + " demo " + std::to_string(e));
       successes += demo->success ? 1 : 0;
+      demo_names.push_back(demo->name);
       progress.Tick(1, task->info.name);
     }
+    // robomimic filter keys: the last tenth (at least one of two or more) for validation
+    size_t n_valid = demo_names.size() >= 2 ? std::max<size_t>(1, (demo_names.size() + 5) / 10) : 0;
+    std::vector<std::string> train(demo_names.begin(), demo_names.end() - static_cast<long>(n_valid));
+    std::vector<std::string> valid(demo_names.end() - static_cast<long>(n_valid), demo_names.end());
+    DEMOGEN_RETURN_IF_ERROR(writer.SetFilterKey("train", train));
+    if (!valid.empty()) DEMOGEN_RETURN_IF_ERROR(writer.SetFilterKey("valid", valid));
     DEMOGEN_RETURN_IF_ERROR(writer.Commit());
     summary["tasks"][task->info.name] = {{"dataset", file.string()}, {"demos", c.episodes}, {"successes", successes}};
     nlohmann::json metric = {{"event", "collect.task"}, {"task", task->info.name}, {"demos", c.episodes},

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# End-to-end jobs through the CLI: the experts job writes its table, the collect job writes
+# robomimic datasets that h5py reads and mp4s, and a failing job leaves no dataset behind.
+set -euo pipefail
+demogen=$1
+source_dir=$2
+python=$3
+simulator=${4:-mujoco}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+# experts: two tasks, two episodes, results in JSON/CSV/markdown
+"$demogen" experts --simulator "$simulator" --tasks reach,drawer-close --episodes 2 --out "$work/experts" > "$work/experts.log" 2>&1 \
+  || { cat "$work/experts.log"; exit 1; }
+for f in results.json results.csv results.md config.resolved.toml run.log metrics.jsonl; do
+  [ -s "$work/experts/$f" ] || { echo "experts: $f missing"; exit 1; }
+done
+"$python" - "$work/experts/results.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert set(r["tasks"]) == {"reach", "drawer-close"}, r["tasks"].keys()
+for name, t in r["tasks"].items():
+    assert t["episodes"] == 2 and 0 <= t["successes"] <= 2, (name, t)
+    assert 0.0 <= t["wilson95"][0] <= t["rate"] <= t["wilson95"][1] <= 1.0, (name, t)
+print("experts results OK")
+PY
+grep -q "config_hash = " "$work/experts/config.resolved.toml"
+
+# collect: a small robomimic dataset per task, read back with h5py
+"$demogen" collect --simulator "$simulator" --tasks reach --episodes 2 --width 64 --height 48 \
+  --set collect.max_steps=40 --out "$work/collect" > "$work/collect.log" 2>&1 || { cat "$work/collect.log"; exit 1; }
+"$python" "$source_dir/tests/data/check_robomimic_layout.py" "$work/collect/datasets/reach.hdf5" agentview 48 64 39 4 2
+[ -s "$work/collect/videos/reach/demo_0.mp4" ] && [ -s "$work/collect/videos/reach/demo_1.mp4" ]
+
+# a run that fails part-way leaves no dataset that looks complete
+set +e
+"$demogen" collect --simulator "$simulator" --tasks reach,no-such-task --episodes 1 --out "$work/bad" > "$work/bad.log" 2>&1
+code=$?
+set -e
+[ "$code" -eq 1 ] || [ "$code" -eq 2 ] || { echo "collect with an unknown task exited $code"; cat "$work/bad.log"; exit 1; }
+grep -q "no-such-task" "$work/bad.log" || { cat "$work/bad.log"; exit 1; }
+grep -q "reach" "$work/bad.log" || { echo "the known tasks are not listed"; cat "$work/bad.log"; exit 1; }
+if ls "$work/bad/datasets/"*.hdf5 > /dev/null 2>&1; then echo "a failed collect left a dataset"; exit 1; fi
+echo "jobs OK"
