@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 constexpr const char* kSchema = R"schema(
 [tasks]
 type = "string[]"
-doc = "task names or task-set names (all, fold1, fold2, a group such as door)"
+doc = "task names or task-set names (all, fold1, fold2, a group such as door-group)"
 default = ["all"]
 
 [episodes]
@@ -308,7 +308,7 @@ Job CollectJob() {
   job.default_config = "collect.toml";
   job.flags = {
       {"simulator", "simulator.plugin", "simulator plugin (simulator-mujoco, simulator-bullet, ...)", false},
-      {"tasks", "collect.tasks", "comma-separated task or set names (all, fold1, fold2, door, ...)", true},
+      {"tasks", "collect.tasks", "comma-separated task or set names (all, fold1, fold2, door-group, ...)", true},
       {"episodes", "collect.episodes", "demonstrations per task", false},
       {"epsilon", "collect.epsilon", "probability of a random action per step", false},
       {"width", "collect.width", "frame width", false},

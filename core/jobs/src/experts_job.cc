@@ -22,7 +22,7 @@ namespace {
 constexpr const char* kSchema = R"schema(
 [tasks]
 type = "string[]"
-doc = "task names or task-set names (all, fold1, fold2, a group such as door)"
+doc = "task names or task-set names (all, fold1, fold2, a group such as door-group)"
 default = ["all"]
 
 [episodes]
@@ -175,7 +175,7 @@ Job ExpertsJob() {
   job.default_config = "experts.toml";
   job.flags = {
       {"simulator", "simulator.plugin", "simulator plugin (simulator-mujoco, simulator-bullet, ...)", false},
-      {"tasks", "experts.tasks", "comma-separated task or set names (all, fold1, fold2, door, ...)", true},
+      {"tasks", "experts.tasks", "comma-separated task or set names (all, fold1, fold2, door-group, ...)", true},
       {"episodes", "experts.episodes", "episodes per task", false},
       {"epsilon", "experts.epsilon", "probability of a random action per step", false},
   };

@@ -1,0 +1,77 @@
+// demogen/core/tasks/expert.h: the scripted experts of the task files, and the runs that
+// measure them.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "demogen/core/tasks/task_definition.h"
+#include "demogen/core/tasks/task_env.h"
+#include "demogen/status.h"
+
+namespace demogen::core::tasks {
+
+/// A stateless scripted expert: every call recomputes the phase from the observation alone
+/// (hand = obs[0:3], grip = obs[3], obj = obs[4:7], goal = obs[36:39], tcp = hand - tip
+/// offset), like MetaWorld's policies. Copyable; holds a pointer to the task.
+class Expert {
+ public:
+  explicit Expert(const TaskDefinition& task) : task_(&task) {}
+
+  /// The action [dx, dy, dz, grip] for a 39-D observation: the first phase whose `when`
+  /// holds gives target and grip; action_xyz = clip(gain * (target - hand), -1, 1).
+  Expected<std::vector<double>> Act(const std::vector<double>& observation) const;
+
+  /// The index of the phase Act would use (for tests and tools).
+  Expected<int> Phase(const std::vector<double>& observation) const;
+
+ private:
+  Expected<Environment> PointsFor(const std::vector<double>& observation) const;
+
+  const TaskDefinition* task_;
+};
+
+/// The expert with ε-greedy exploration: with probability epsilon an action is replaced by a
+/// uniform draw in [-1, 1]^4 (the paper's data-collection noise). Deterministic per seed.
+/// Copyable.
+class EpsilonGreedyExpert {
+ public:
+  EpsilonGreedyExpert(const TaskDefinition& task, double epsilon, uint64_t seed)
+      : expert_(task), epsilon_(epsilon), rng_(seed) {}
+
+  Expected<std::vector<double>> Act(const std::vector<double>& observation);
+  double epsilon() const { return epsilon_; }
+
+ private:
+  Expert expert_;
+  double epsilon_;
+  std::mt19937_64 rng_;
+};
+
+/// Per-episode outcome of an expert run.
+struct ExpertEpisode {
+  uint64_t seed = 0;
+  bool success = false;       // the predicate held at some step within the horizon
+  int first_success = -1;     // the first step (1-based) it held, or -1
+  bool final_success = false; // it held at the last step
+  double final_distance = 0;
+};
+
+/// The outcome of N episodes of one task.
+struct ExpertRun {
+  std::string task;
+  int episodes = 0;
+  int successes = 0;
+  std::vector<ExpertEpisode> details;
+};
+
+/// Runs `episodes` episodes (seeds first_seed, first_seed + 1, ...) of the task's expert on
+/// `env` for the task's horizon, with ε-greedy noise when epsilon > 0 (the noise stream of
+/// episode `seed` is seeded from the seed). Episodes stop early at the first success when
+/// stop_at_success is true.
+Expected<ExpertRun> RunExpert(TaskEnv& env, int episodes, uint64_t first_seed = 0, double epsilon = 0,
+                              bool stop_at_success = false);
+
+}  // namespace demogen::core::tasks

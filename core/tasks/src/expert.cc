@@ -1,0 +1,94 @@
+// Scripted experts: phase selection from the observation, ε-greedy noise, and seeded runs.
+#include "demogen/core/tasks/expert.h"
+
+#include <algorithm>
+
+namespace demogen::core::tasks {
+
+Expected<Environment> Expert::PointsFor(const std::vector<double>& obs) const {
+  if (obs.size() != ObservationLayout::kSize) {
+    return InvalidArgumentError("expert of '" + task_->info.name + "': observation has " + std::to_string(obs.size()) +
+                                " values; expected 39");
+  }
+  Environment env;
+  Vec3 hand{obs[0], obs[1], obs[2]};
+  env.SetVec("hand", hand);
+  env.SetScalar("grip", obs[ObservationLayout::kGripper]);
+  env.SetVec("obj", {obs[4], obs[5], obs[6]});
+  env.SetVec("goal", {obs[36], obs[37], obs[38]});
+  env.SetVec("tcp", {hand[0], hand[1], hand[2] - task_->scene.gripper.tip_offset});
+  // named points, each may use the ones before it
+  for (const ExpertPoint& p : task_->expert.points) {
+    auto v = p.value.Evaluate(env);
+    if (!v.ok()) return v.status().WithPrefix(task_->source_file + ": expert point " + p.name);
+    env.Set(p.name, *v);
+  }
+  return env;
+}
+
+Expected<int> Expert::Phase(const std::vector<double>& obs) const {
+  DEMOGEN_ASSIGN_OR_RETURN(Environment env, PointsFor(obs));
+  const auto& phases = task_->expert.phases;
+  for (size_t i = 0; i < phases.size(); ++i) {
+    if (phases[i].when.empty()) return static_cast<int>(i);
+    auto w = phases[i].when.EvaluateScalar(env);
+    if (!w.ok()) return w.status().WithPrefix(task_->source_file + ": expert.phases[" + std::to_string(i) + "].when");
+    if (*w != 0) return static_cast<int>(i);
+  }
+  return static_cast<int>(phases.size()) - 1;
+}
+
+Expected<std::vector<double>> Expert::Act(const std::vector<double>& obs) const {
+  DEMOGEN_ASSIGN_OR_RETURN(int index, Phase(obs));
+  DEMOGEN_ASSIGN_OR_RETURN(Environment env, PointsFor(obs));
+  const ExpertPhase& phase = task_->expert.phases[static_cast<size_t>(index)];
+  const std::string where = task_->source_file + ": expert.phases[" + std::to_string(index) + "]";
+  auto target = phase.target.EvaluateVec(env);
+  if (!target.ok()) return target.status().WithPrefix(where + ".target");
+  auto grip = phase.grip.EvaluateScalar(env);
+  if (!grip.ok()) return grip.status().WithPrefix(where + ".grip");
+  std::vector<double> action(4);
+  for (size_t i = 0; i < 3; ++i) action[i] = std::clamp(phase.gain * ((*target)[i] - obs[i]), -1.0, 1.0);
+  action[3] = std::clamp(*grip, -1.0, 1.0);
+  return action;
+}
+
+Expected<std::vector<double>> EpsilonGreedyExpert::Act(const std::vector<double>& obs) {
+  DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert_.Act(obs));
+  // one draw decides, four more give the random action (drawn only when used)
+  if (epsilon_ > 0 && UniformUnit(rng_()) < epsilon_) {
+    for (double& a : action) a = 2.0 * UniformUnit(rng_()) - 1.0;
+  }
+  return action;
+}
+
+Expected<ExpertRun> RunExpert(TaskEnv& env, int episodes, uint64_t first_seed, double epsilon, bool stop_at_success) {
+  ExpertRun run;
+  run.task = env.task().info.name;
+  for (int e = 0; e < episodes; ++e) {
+    uint64_t seed = first_seed + static_cast<uint64_t>(e);
+    DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> obs, env.Reset(seed));
+    // the noise stream is independent of the layout stream of the same seed
+    EpsilonGreedyExpert expert(env.task(), epsilon, seed ^ 0x9e3779b97f4a7c15ULL);
+    ExpertEpisode ep;
+    ep.seed = seed;
+    for (int t = 0; t < env.task().horizon; ++t) {
+      DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert.Act(obs));
+      DEMOGEN_ASSIGN_OR_RETURN(StepResult r, env.Step(action));
+      obs = std::move(r.observation);
+      ep.final_success = r.success;
+      ep.final_distance = r.success_distance;
+      if (r.success && !ep.success) {
+        ep.success = true;
+        ep.first_success = r.step;
+        if (stop_at_success) break;
+      }
+    }
+    ++run.episodes;
+    if (ep.success) ++run.successes;
+    run.details.push_back(ep);
+  }
+  return run;
+}
+
+}  // namespace demogen::core::tasks

@@ -1,0 +1,118 @@
+// The scripted experts on the real MuJoCo backend, loaded through the host's plugin loader:
+// a reduced CI check (3 seeded episodes per task, every one must succeed) plus the physics
+// facts the experts depend on. Skipped while libsimulator-mujoco.so is not built.
+#include <filesystem>
+#include <memory>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
+#include "demogen/core/tasks/expert.h"
+#include "demogen/core/tasks/task_suite.h"
+#include "demogen/simulator.h"
+
+namespace demogen::core::tasks {
+namespace {
+
+const std::string kPlugin = DEMOGEN_PLUGIN_DIR "/libsimulator-mujoco.so";
+
+// the simulator's warnings and errors become test failures
+class FailingLogger final : public Logger {
+ public:
+  void Log(LogLevel level, std::string_view message) override {
+    if (level >= LogLevel::kWarn) ADD_FAILURE() << "simulator logged: " << message;
+  }
+};
+
+class TestHost final : public HostContext {
+ public:
+  Logger& logger() override { return logger_; }
+  std::string run_dir() const override { return ""; }
+  std::string cache_dir() const override { return ::testing::TempDir(); }
+
+ private:
+  FailingLogger logger_;
+};
+
+class ExpertMujocoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(kPlugin)) GTEST_SKIP() << kPlugin << " is not built";
+    auto loaded = registry_.LoadLibrary(kPlugin);
+    ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+    ASSERT_FALSE(loaded->empty());
+    auto sim = CreatePlugin<Simulator>(registry_, *loaded->front(), Config(), std::make_shared<TestHost>());
+    ASSERT_TRUE(sim.ok()) << sim.status().ToString();
+    sim_ = std::move(*sim);
+    auto suite = TaskSuite::Load(DEMOGEN_SOURCE_DIR "/configs/tasks");
+    ASSERT_TRUE(suite.ok()) << suite.status().ToString();
+    suite_ = std::make_unique<TaskSuite>(std::move(*suite));
+  }
+
+  PluginRegistry registry_;
+  std::shared_ptr<Simulator> sim_;
+  std::unique_ptr<TaskSuite> suite_;
+};
+
+TEST_F(ExpertMujocoTest, HandSettlesNearMetaWorldsStart) {
+  auto env = TaskEnv::Create(*sim_, **suite_->Find("reach"));
+  ASSERT_TRUE(env.ok()) << env.status().ToString();
+  auto obs = env->Reset(0);
+  ASSERT_TRUE(obs.ok()) << obs.status().ToString();
+  // MetaWorld: (0.006, 0.600, 0.194) for mocap (0, 0.6, 0.2); within 1 cm is enough for the experts
+  EXPECT_NEAR((*obs)[0], 0.006, 0.01);
+  EXPECT_NEAR((*obs)[1], 0.600, 0.01);
+  EXPECT_NEAR((*obs)[2], 0.194, 0.01);
+  EXPECT_GT((*obs)[3], 0.8) << "the gripper should start open";
+}
+
+TEST_F(ExpertMujocoTest, GoalMarkersAndObservationPointsAreWhereTheSpecSaysAtReset) {
+  for (const auto& name : suite_->TaskNames()) {
+    const TaskDefinition& task = **suite_->Find(name);
+    auto env = TaskEnv::Create(*sim_, task);
+    ASSERT_TRUE(env.ok()) << env.status().ToString();
+    auto obs = env->Reset(7);
+    ASSERT_TRUE(obs.ok()) << name << ": " << obs.status().ToString();
+    auto readout = sim_->Read();
+    ASSERT_TRUE(readout.ok());
+    // the goal marker sits on the goal, which is also obs[36:39]
+    for (size_t i = 0; i < env->scene().sites.size(); ++i) {
+      if (env->scene().sites[i].name != task.goal_site) continue;
+      for (size_t k = 0; k < 3; ++k) EXPECT_NEAR(readout->sites[i][k], env->episode().goal[k], 1e-9) << name;
+    }
+    for (size_t k = 0; k < 3; ++k) EXPECT_EQ((*obs)[36 + k], env->episode().goal[k]) << name;
+    // the task does not start solved
+    EXPECT_GT(*task.SuccessDistance(env->state()), task.success.threshold) << name << " starts successful";
+  }
+  // spot checks of reset observation points: the button cap face and the drawer handle
+  auto button = TaskEnv::Create(*sim_, **suite_->Find("button-press"));
+  auto b = *button->Reset(0);
+  Vec3 box = button->episode().variables[0].second;
+  EXPECT_NEAR(b[5], box[1] - 0.193, 1e-3);
+  EXPECT_NEAR(b[6], box[2], 1e-3);
+  auto drawer = TaskEnv::Create(*sim_, **suite_->Find("drawer-open"));
+  auto d = *drawer->Reset(0);
+  Vec3 dr = drawer->episode().variables[0].second;
+  EXPECT_NEAR(d[5], dr[1] - 0.17, 1e-3);
+  EXPECT_NEAR(d[6], 0.09, 1e-3);
+}
+
+TEST_F(ExpertMujocoTest, EveryExpertSucceedsOnThreeSeeds) {
+  auto names = suite_->ResolveSet("all");
+  ASSERT_TRUE(names.ok());
+  for (const auto& name : *names) {
+    auto env = TaskEnv::Create(*sim_, **suite_->Find(name));
+    ASSERT_TRUE(env.ok()) << env.status().ToString();
+    auto run = RunExpert(*env, 3, /*first_seed=*/100, /*epsilon=*/0, /*stop_at_success=*/true);
+    ASSERT_TRUE(run.ok()) << name << ": " << run.status().ToString();
+    for (const auto& ep : run->details) {
+      EXPECT_TRUE(ep.success) << name << " seed " << ep.seed << ": final distance " << ep.final_distance
+                              << " > threshold " << (*suite_->Find(name))->success.threshold;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace demogen::core::tasks
