@@ -47,7 +47,7 @@ std::vector<std::string> JobNames() {
   return names;
 }
 
-Expected<RunConfig> ResolveRunConfigForJob(ConfigDocument doc, PluginRegistry* registry) {
+Expected<RunConfig> ResolveRunConfigForJob(ConfigDocument doc, PluginRegistry* registry, bool for_run) {
   // a config that names no job is checked against the default job when it exists
   std::string job_name = "experts";
   bool named = false;
@@ -57,7 +57,7 @@ Expected<RunConfig> ResolveRunConfigForJob(ConfigDocument doc, PluginRegistry* r
       named = true;
     }
   }
-  if (!named && !FindJob(job_name).ok()) return ResolveRunConfig(std::move(doc), registry);
+  if (!named && !for_run) return ResolveRunConfig(std::move(doc), registry);
   auto job = FindJob(job_name);
   if (!job.ok()) {
     std::string loc = doc.sources.Get("run.job");

@@ -30,6 +30,8 @@ Result Cli(const std::string& args) {
   while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
   int status = pclose(pipe);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  // the conformance kit's own GoogleTest output must not read as this test's skip marker
+  for (size_t at; (at = r.output.find("[  SKIPPED ]")) != std::string::npos;) r.output.replace(at, 12, "[ skipped  ]");
   return r;
 }
 
@@ -99,14 +101,25 @@ TEST(CliTest, PluginsCheckRunsTheConformanceKit) {
   Result bad = Cli("plugins check " + kFixtures + "/libfixture-abi-major.so");
   EXPECT_EQ(bad.code, 2) << bad.output;
   EXPECT_THAT(bad.output, HasSubstr("incompatible plugin ABI"));
-  // a plugin that fails to create fails the kit
-  Result failing = Cli("plugins check " + kFixtures + "/libfixture-expanders.so --plugin fixture.throwing");
-  EXPECT_EQ(failing.code, 0) << failing.output;
+  // a plugin that throws from its calls, or cannot be created, fails the kit
+  Result throwing = Cli("plugins check " + kFixtures + "/libfixture-expanders.so --plugin fixture.throwing");
+  EXPECT_EQ(throwing.code, 1) << throwing.output;
+  EXPECT_THAT(throwing.output, HasSubstr("threw"));
+  Result unset = Cli("plugins check " + kFixtures + "/libfixture-expanders.so --plugin fixture.failing");
+  EXPECT_EQ(unset.code, 2) << unset.output;
+  EXPECT_THAT(unset.output, HasSubstr("missing required key 'endpoint'"));
+  std::string settings = WriteConfig("kit.toml", "[\"fixture.failing\"]\nendpoint = \"http://127.0.0.1:9\"\n");
+  Result failing = Cli("plugins check " + kFixtures + "/libfixture-expanders.so --plugin fixture.failing --config " +
+                       settings);
+  EXPECT_EQ(failing.code, 1) << failing.output;
+  EXPECT_THAT(failing.output, HasSubstr("CreatesAndDestroysRepeatedly"));
+  EXPECT_THAT(failing.output, HasSubstr("cannot reach http://127.0.0.1:9"));
 }
 
 TEST(CliTest, EveryVerbHasHelpAndBadUsageIsExitCode2) {
   for (const char* verb : {"--help", "plugins --help", "plugins list --help", "plugins info --help",
-                           "plugins check --help", "config --help", "config check --help", "run --help"}) {
+                           "plugins check --help", "config --help", "config check --help", "run --help",
+                           "experts --help", "collect --help"}) {
     Result r = Cli(verb);
     EXPECT_EQ(r.code, 0) << verb << "\n" << r.output;
     EXPECT_THAT(r.output, HasSubstr("Usage:")) << verb;

@@ -146,19 +146,19 @@ int PluginsCheck(const std::string& library, const std::string& plugin, const st
 
 // loads FILE with --set overrides and resolves it (plugins found, every table validated)
 demogen::Expected<core::RunConfig> Resolve(const std::string& file, const std::vector<std::string>& sets,
-                                           core::PluginRegistry* registry) {
+                                           core::PluginRegistry* registry, bool for_run) {
   auto doc = core::LoadConfigFile(file);
   if (!doc.ok()) return doc.status();
   for (const auto& s : sets) {
     Status applied = core::ApplyOverride(&*doc, s);
     if (!applied.ok()) return applied;
   }
-  return core::ResolveRunConfigForJob(std::move(*doc), registry);
+  return core::ResolveRunConfigForJob(std::move(*doc), registry, for_run);
 }
 
 int ConfigCheck(const std::string& file, const std::vector<std::string>& sets) {
   core::PluginRegistry registry;
-  auto run = Resolve(file, sets, &registry);
+  auto run = Resolve(file, sets, &registry, /*for_run=*/false);
   if (!run.ok()) return ConfigExit(run.status());
   std::cout << "ok: " << file << "\n";
   for (const auto& [section, p] : run->plugins) {
@@ -170,7 +170,7 @@ int ConfigCheck(const std::string& file, const std::vector<std::string>& sets) {
 
 int Run(const std::string& file, const std::vector<std::string>& sets, const std::string& out) {
   core::PluginRegistry registry;
-  auto run = Resolve(file, sets, &registry);
+  auto run = Resolve(file, sets, &registry, /*for_run=*/true);
   if (!run.ok()) return ConfigExit(run.status());
   core::InitLogging(run->log_level);
   Status s = core::RunJob(*run, registry, out);

@@ -68,9 +68,11 @@ void RegisterJob(Job job, const std::string& schema_text);
 Expected<const Job*> FindJob(const std::string& name);
 std::vector<std::string> JobNames();
 
-/// Resolves a run config for the job its [run] table names (default "experts"): the job's
-/// required plugin kinds must be configured, and its section gets its defaults.
-Expected<RunConfig> ResolveRunConfigForJob(ConfigDocument doc, PluginRegistry* registry);
+/// Resolves a run config for the job its [run] table names: the job's required plugin kinds
+/// must be configured, and its section gets its defaults. A config that names no job is
+/// checked against the default job ("experts") only when `for_run` is true (`demogen run`);
+/// `config check` then validates what the file holds.
+Expected<RunConfig> ResolveRunConfigForJob(ConfigDocument doc, PluginRegistry* registry, bool for_run);
 
 /// Creates the run directory (`out_dir`, or <runs_dir>/<name>-<time>), writes
 /// config.resolved.toml into it and runs the job. The job's failure is logged and returned.

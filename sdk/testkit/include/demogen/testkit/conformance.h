@@ -10,6 +10,7 @@
 #pragma once
 
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,11 @@ std::vector<std::string> HostValidationErrors(const core::PluginInfo& info, cons
 /// Calls the plugin's create directly (bypassing host validation) with `table_toml`; returns
 /// the Status (OK when an object was made, which is then destroyed).
 Status CreateDirectly(const PluginTarget& target, const std::string& table_toml);
+
+/// How GoogleTest prints a target: the plugin's name and library.
+inline void PrintTo(const PluginTarget& target, std::ostream* out) {
+  *out << (target.info ? target.info->name : "none") << " (" << target.library << ")";
+}
 
 /// For GoogleTest parameter names.
 struct TargetName {
