@@ -5,7 +5,7 @@ set -euo pipefail
 demogen=$1
 source_dir=$2
 python=$3
-simulator=${4:-mujoco}
+simulator=${4:-simulator-mujoco}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
