@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -68,6 +69,31 @@ std::string VecText(const Vec3& v) {
   return buf;
 }
 
+// MuJoCo reports warnings through one process-wide hook, by default into MUJOCO_LOG.TXT in
+// the working directory; they go to the logger of the simulator whose call raised them.
+thread_local Logger* current_logger = nullptr;
+
+void RouteWarning(const char* message) {
+  if (current_logger != nullptr) current_logger->Warn(std::string("MuJoCo: ") + message);
+  else std::fprintf(stderr, "MuJoCo warning: %s\n", message);
+}
+
+// Makes `logger` the warning target for the duration of one call.
+class WarningScope {
+ public:
+  explicit WarningScope(Logger& logger) : previous_(current_logger) {
+    static std::once_flag installed;
+    std::call_once(installed, [] { mju_user_warning = RouteWarning; });
+    current_logger = &logger;
+  }
+  ~WarningScope() { current_logger = previous_; }
+  WarningScope(const WarningScope&) = delete;
+  WarningScope& operator=(const WarningScope&) = delete;
+
+ private:
+  Logger* previous_;
+};
+
 // The Simulator on MuJoCo. A failed Build leaves it unbuilt; a state that MuJoCo had to reset
 // (diverged physics, full constraint buffers) makes Step fail until the next Reset. Neither
 // copyable nor movable.
@@ -82,6 +108,7 @@ class MujocoSimulator final : public Simulator {
   }
 
   Status Build(const Scene& scene) override {
+    WarningScope warnings(host_.logger());
     Clear();
     MjcfOptions options;
     options.solver_iterations = config_.solver_iterations;
@@ -140,6 +167,7 @@ class MujocoSimulator final : public Simulator {
   }
 
   Status Reset(const Layout& layout) override {
+    WarningScope warnings(host_.logger());
     if (!model_) return FailedPreconditionError("Reset called before Build");
     if (!Finite(layout.mocap))
       return InvalidArgumentError("layout.mocap is not finite: " + VecText(layout.mocap));
@@ -212,6 +240,7 @@ class MujocoSimulator final : public Simulator {
   }
 
   Status Step(const Control& control) override {
+    WarningScope warnings(host_.logger());
     if (!reset_) return FailedPreconditionError("Step called before Reset");
     if (!Finite(control.mocap) || !std::isfinite(control.grip)) {
       return InvalidArgumentError("control has a non-finite value: mocap " +
