@@ -1,6 +1,6 @@
 // The scripted experts on the real MuJoCo backend, loaded through the host's plugin loader:
 // a reduced CI check (3 seeded episodes per task, every one must succeed) plus the physics
-// facts the experts depend on. Skipped while libsimulator-mujoco.so is not built.
+// facts the experts depend on.
 #include <filesystem>
 #include <memory>
 
@@ -39,7 +39,6 @@ class TestHost final : public HostContext {
 class ExpertMujocoTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!std::filesystem::exists(kPlugin)) GTEST_SKIP() << kPlugin << " is not built";
     auto loaded = registry_.LoadLibrary(kPlugin);
     ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
     ASSERT_FALSE(loaded->empty());
