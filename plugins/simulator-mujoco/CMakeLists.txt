@@ -10,7 +10,8 @@ find_package(mujoco 2.2 REQUIRED)
 add_library(demogen_mujoco_scene STATIC
   src/gl_context.cc
   src/mjcf_builder.cc
-  src/offscreen_renderer.cc)
+  src/offscreen_renderer.cc
+  src/state.cc)
 add_library(demogen::mujoco_scene ALIAS demogen_mujoco_scene)
 set_target_properties(demogen_mujoco_scene PROPERTIES
   POSITION_INDEPENDENT_CODE ON

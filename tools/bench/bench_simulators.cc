@@ -10,6 +10,7 @@
 // raw figure is mj_step x5 on the MJCF the MuJoCo backend generates for the same scene, with
 // the mocap moving the same way. Anchors: MetaWorld v2 in Python, ~450 env-steps/s on one core
 // (Metaworld issue #469); target >= 20x that, and the engine's overhead <= 15% over raw MuJoCo.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -29,6 +30,7 @@
 #include "demogen/core/tasks/task_env.h"
 #include "demogen/core/tasks/task_suite.h"
 #include "demogen/mujoco/mjcf_builder.h"
+#include "demogen/mujoco/state.h"
 
 namespace {
 
@@ -38,62 +40,76 @@ constexpr double kMetaWorldPython = 450.0;
 
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-// the expert's actions for `steps` steps (episodes back to back, seeds 0, 1, ...), untimed
-Expected<std::vector<std::vector<double>>> ExpertActions(Simulator& sim, const core::tasks::TaskDefinition& task,
-                                                         int steps) {
+// One episode of the expert from seed 0 (untimed): its actions, the controls TaskEnv sent for
+// them, and the simulator's state right after Reset, so every timed loop below follows the
+// very same trajectory from the very same state.
+struct Recording {
+  std::vector<std::vector<double>> actions;
+  std::vector<Control> controls;
+  SimState start;
+};
+
+Expected<Recording> Record(Simulator& sim, const core::tasks::TaskDefinition& task) {
   DEMOGEN_ASSIGN_OR_RETURN(auto env, core::tasks::TaskEnv::Create(sim, task));
   core::tasks::Expert expert(task);
-  std::vector<std::vector<double>> actions;
-  uint64_t seed = 0;
-  DEMOGEN_ASSIGN_OR_RETURN(auto obs, env.Reset(seed));
-  for (int t = 0; t < steps; ++t) {
-    if (env.steps() >= task.horizon) {
-      DEMOGEN_ASSIGN_OR_RETURN(obs, env.Reset(++seed));
-    }
+  Recording rec;
+  DEMOGEN_ASSIGN_OR_RETURN(auto obs, env.Reset(0));
+  DEMOGEN_ASSIGN_OR_RETURN(rec.start, sim.SaveState());
+  for (int t = 0; t < task.horizon; ++t) {
     DEMOGEN_ASSIGN_OR_RETURN(auto action, expert.Act(obs));
     DEMOGEN_ASSIGN_OR_RETURN(auto step, env.Step(action));
     obs = std::move(step.observation);
-    actions.push_back(std::move(action));
+    rec.controls.push_back({env.mocap(), std::clamp(action[3], -1.0, 1.0)});
+    rec.actions.push_back(std::move(action));
   }
-  return actions;
+  return rec;
 }
 
-// env-steps/s of TaskEnv::Step replaying `actions` (the expert's time is not counted)
-Expected<double> EnvStepsPerSecond(Simulator& sim, const core::tasks::TaskDefinition& task,
-                                   const std::vector<std::vector<double>>& actions, std::vector<Vec3>* mocaps) {
+struct Rates {
+  double env = 0;   // TaskEnv::Step: the whole engine
+  double step = 0;  // Simulator::Step alone, through the host's guard
+};
+
+// `repeats` replays of the recorded episode, timing only the stepping
+Expected<Rates> Replay(Simulator& sim, const core::tasks::TaskDefinition& task, const Recording& rec, int repeats) {
   DEMOGEN_ASSIGN_OR_RETURN(auto env, core::tasks::TaskEnv::Create(sim, task));
-  uint64_t seed = 0;
-  DEMOGEN_RETURN_IF_ERROR(env.Reset(seed).status());
-  double stepping = 0;
-  for (const auto& action : actions) {
-    if (env.steps() >= task.horizon) DEMOGEN_RETURN_IF_ERROR(env.Reset(++seed).status());
+  Rates rates;
+  double env_time = 0, step_time = 0;
+  for (int r = 0; r < repeats; ++r) {
+    DEMOGEN_RETURN_IF_ERROR(env.Reset(0).status());
     auto start = Clock::now();
-    DEMOGEN_RETURN_IF_ERROR(env.Step(action).status());
-    stepping += Seconds(start, Clock::now());
-    if (mocaps) mocaps->push_back(env.mocap());
+    for (const auto& action : rec.actions) DEMOGEN_RETURN_IF_ERROR(env.Step(action).status());
+    env_time += Seconds(start, Clock::now());
+    DEMOGEN_RETURN_IF_ERROR(env.Reset(0).status());
+    start = Clock::now();
+    for (const Control& c : rec.controls) DEMOGEN_RETURN_IF_ERROR(sim.Step(c));
+    step_time += Seconds(start, Clock::now());
   }
-  return actions.size() / stepping;
+  const double n = static_cast<double>(rec.actions.size()) * repeats;
+  return Rates{n / env_time, n / step_time};
 }
 
-// mj_step x5 per env-step on the MJCF of the same scene, the mocap and the finger servos
-// following the recorded run
-Expected<double> RawStepsPerSecond(const Scene& scene, const std::vector<Vec3>& mocaps,
-                                   const std::vector<std::vector<double>>& actions) {
+// mj_step x5 per env-step on the MJCF the MuJoCo backend generates, from the MuJoCo
+// backend's own saved start state, with the recorded mocap targets and finger servos
+Expected<double> RawStepsPerSecond(const Scene& scene, const Recording& rec, int repeats) {
   DEMOGEN_ASSIGN_OR_RETURN(mujoco::ModelPtr model, mujoco::CompileScene(scene, mujoco::MjcfOptions{}));
   mujoco::DataPtr data(mj_makeData(model.get()));
-  mj_resetData(model.get(), data.get());
   const int right = mj_name2id(model.get(), mjOBJ_ACTUATOR, mujoco::GripperNames::kRightJoint);
   const int left = mj_name2id(model.get(), mjOBJ_ACTUATOR, mujoco::GripperNames::kLeftJoint);
-  auto start = Clock::now();
-  for (size_t t = 0; t < mocaps.size(); ++t) {
-    for (int i = 0; i < 3; ++i) data->mocap_pos[i] = mocaps[t][i];
-    if (right >= 0 && left >= 0 && t < actions.size()) {
-      data->ctrl[right] = actions[t][3];
-      data->ctrl[left] = -actions[t][3];
+  if (right < 0 || left < 0) return InternalError("the generated MJCF has no finger actuators");
+  double total = 0;
+  for (int r = 0; r < repeats; ++r) {
+    DEMOGEN_RETURN_IF_ERROR(mujoco::RestoreMujocoState(rec.start, model.get(), data.get()));
+    auto start = Clock::now();
+    for (const Control& c : rec.controls) {
+      for (int i = 0; i < 3; ++i) data->mocap_pos[i] = c.mocap[i];
+      data->ctrl[right] = c.grip;
+      data->ctrl[left] = -c.grip;
+      for (int s = 0; s < scene.physics.substeps; ++s) mj_step(model.get(), data.get());
     }
-    for (int s = 0; s < scene.physics.substeps; ++s) mj_step(model.get(), data.get());
+    total += Seconds(start, Clock::now());
   }
-  return mocaps.size() / Seconds(start, Clock::now());
+  return rec.controls.size() * repeats / total;
 }
 
 Expected<double> FramesPerSecond(Simulator& sim, const core::tasks::TaskDefinition& task, int size, int frames) {
@@ -151,57 +167,65 @@ int main(int argc, char** argv) {
     sims.push_back(*sim);
   }
 
-  std::printf("env-steps/s (TaskEnv::Step replaying expert actions, %d steps per task; 1 env-step = 5 substeps)\n\n", steps);
-  std::printf("%-22s %12s", "task", "raw mj_step");
-  for (const auto* b : backends) std::printf(" %18s %8s", b->name.c_str(), "vs raw");
+  const int repeats = std::max(1, steps / 500);
+  std::printf("env-steps/s: %d replays of one 500-step expert episode per task, every loop from the same\n"
+              "saved state; env = TaskEnv::Step (the whole engine), step = Simulator::Step alone\n\n",
+              repeats);
+  std::printf("%-22s %11s", "task", "raw mj_step");
+  for (const auto* b : backends) std::printf(" | %-16s %7s %7s %6s", b->name.c_str(), "env", "step", "env/raw");
   std::printf("\n");
-  std::map<std::string, double> sum_rate;
+  std::map<std::string, Rates> sum;
   double sum_raw = 0;
+  int mujoco_index = -1;
+  for (size_t i = 0; i < backends.size(); ++i) {
+    if (backends[i]->name == "simulator-mujoco") mujoco_index = static_cast<int>(i);
+  }
+  if (mujoco_index < 0) {
+    std::fprintf(stderr, "the raw comparison needs the simulator-mujoco plugin\n");
+    return 1;
+  }
   for (const std::string& name : tasks) {
     auto task = suite->Find(name);
     if (!task.ok()) {
       std::fprintf(stderr, "%s\n", task.status().ToString().c_str());
       return 1;
     }
-    std::vector<double> rates;
-    std::vector<Vec3> mocaps;
-    auto actions = ExpertActions(*sims.front(), **task, steps);
-    if (!actions.ok()) {
-      std::fprintf(stderr, "%s\n", actions.status().ToString().c_str());
+    auto mujoco_rec = Record(*sims[mujoco_index], **task);
+    if (!mujoco_rec.ok()) {
+      std::fprintf(stderr, "%s\n", mujoco_rec.status().ToString().c_str());
       return 1;
     }
-    for (size_t i = 0; i < sims.size(); ++i) {
-      bool mujoco_backend = backends[i]->name.find("mujoco") != std::string::npos;
-      auto r = EnvStepsPerSecond(*sims[i], **task, *actions, mujoco_backend && mocaps.empty() ? &mocaps : nullptr);
-      if (!r.ok()) {
-        std::fprintf(stderr, "%s: %s\n", backends[i]->name.c_str(), r.status().ToString().c_str());
-        return 1;
-      }
-      rates.push_back(*r);
-      sum_rate[backends[i]->name] += *r;
-    }
-    if (mocaps.empty()) {
-      // no MuJoCo backend: follow a fixed path for the raw loop
-      for (int t = 0; t < steps; ++t) mocaps.push_back({0.1 * std::sin(0.01 * t), 0.6, 0.15});
-    }
-    auto raw = RawStepsPerSecond((*task)->BuildScene(), mocaps, *actions);
+    auto raw = RawStepsPerSecond((*task)->BuildScene(), *mujoco_rec, repeats);
     if (!raw.ok()) {
       std::fprintf(stderr, "raw: %s\n", raw.status().ToString().c_str());
       return 1;
     }
     sum_raw += *raw;
-    std::printf("%-22s %12.0f", name.c_str(), *raw);
-    for (double r : rates) std::printf(" %18.0f %7.0f%%", r, 100.0 * r / *raw);
+    std::printf("%-22s %11.0f", name.c_str(), *raw);
+    for (size_t i = 0; i < sims.size(); ++i) {
+      auto rec = static_cast<int>(i) == mujoco_index ? mujoco_rec : Record(*sims[i], **task);
+      auto rates = rec.ok() ? Replay(*sims[i], **task, *rec, repeats) : Expected<Rates>(rec.status());
+      if (!rates.ok()) {
+        std::fprintf(stderr, "\n%s: %s\n", backends[i]->name.c_str(), rates.status().ToString().c_str());
+        return 1;
+      }
+      sum[backends[i]->name].env += rates->env;
+      sum[backends[i]->name].step += rates->step;
+      std::printf(" | %-16s %7.0f %7.0f %5.0f%%", "", rates->env, rates->step, 100.0 * rates->env / *raw);
+    }
     std::printf("\n");
   }
   const double n = static_cast<double>(tasks.size());
-  std::printf("%-22s %12.0f", "mean", sum_raw / n);
+  std::printf("%-22s %11.0f", "mean", sum_raw / n);
   for (const auto* b : backends) {
-    std::printf(" %18.0f %7.0f%%", sum_rate[b->name] / n, 100.0 * sum_rate[b->name] / sum_raw);
+    std::printf(" | %-16s %7.0f %7.0f %5.0f%%", "", sum[b->name].env / n, sum[b->name].step / n,
+                100.0 * sum[b->name].env / sum_raw);
   }
-  std::printf("\n\nagainst MetaWorld v2 in Python (~%.0f env-steps/s, one core):", kMetaWorldPython);
-  for (const auto* b : backends) std::printf("  %s %.0fx", b->name.c_str(), sum_rate[b->name] / n / kMetaWorldPython);
-  std::printf("   (target >= 20x; engine overhead target <= 15%% over raw MuJoCo)\n");
+  std::printf("\n\nengine overhead over raw MuJoCo (simulator-mujoco, TaskEnv vs raw): %.0f%%   (target <= 15%%)\n",
+              100.0 * (sum_raw / sum["simulator-mujoco"].env - 1.0));
+  std::printf("against MetaWorld v2 in Python (~%.0f env-steps/s, one core):", kMetaWorldPython);
+  for (const auto* b : backends) std::printf("  %s %.0fx", b->name.c_str(), sum[b->name].env / n / kMetaWorldPython);
+  std::printf("   (target >= 20x)\n");
 
   std::printf("\nframes/s (Render after each step, fast CPU settings, task %s)\n\n", tasks.front().c_str());
   auto task = suite->Find(tasks.front());

@@ -17,14 +17,13 @@
 
 #include "demogen/mujoco/mjcf_builder.h"
 #include "demogen/mujoco/offscreen_renderer.h"
+#include "demogen/mujoco/state.h"
 #include "demogen/plugin.h"
 #include "demogen/simulator.h"
 
 namespace demogen::mujoco {
 namespace {
 
-constexpr const char* kBackend = "mujoco";
-constexpr double kStateVersion = 1;
 
 /// Settings of the MuJoCo backend; the physics itself comes from the Scene.
 struct MujocoSimulatorConfig {
@@ -298,61 +297,12 @@ class MujocoSimulator final : public Simulator {
 
   Expected<SimState> SaveState() const override {
     if (!reset_) return FailedPreconditionError("SaveState called before Reset");
-    const mjModel* m = model_.get();
-    const mjData* d = data_.get();
-    SimState s;
-    s.backend = kBackend;
-    s.values = Header();
-    s.values.reserve(StateSize());
-    auto put = [&](const mjtNum* p, int n) { s.values.insert(s.values.end(), p, p + n); };
-    s.values.push_back(d->time);
-    put(d->qpos, m->nq);
-    put(d->qvel, m->nv);
-    put(d->act, m->na);
-    put(d->qacc_warmstart, m->nv);
-    put(d->ctrl, m->nu);
-    put(d->mocap_pos, 3 * m->nmocap);
-    put(d->mocap_quat, 4 * m->nmocap);
-    put(m->body_pos, 3 * m->nbody);
-    put(m->site_pos, 3 * m->nsite);
-    return s;
+    return SaveMujocoState(model_.get(), data_.get());
   }
 
   Status RestoreState(const SimState& state) override {
     if (!model_) return FailedPreconditionError("RestoreState called before Build");
-    if (state.backend != kBackend) {
-      return InvalidArgumentError("state was saved by the '" + state.backend + "' backend, not '" +
-                                  kBackend + "'");
-    }
-    const std::vector<double> header = Header();
-    if (state.values.size() != StateSize() ||
-        !std::equal(header.begin(), header.end(), state.values.begin())) {
-      return InvalidArgumentError("state holds " + std::to_string(state.values.size()) +
-                                  " values or another layout; the built scene needs " +
-                                  std::to_string(StateSize()) +
-                                  " (was it saved from another scene?)");
-    }
-    mjModel* m = model_.get();
-    mjData* d = data_.get();
-    const double* p = state.values.data() + header.size();
-    auto get = [&](mjtNum* dst, int n) {
-      std::copy(p, p + n, dst);
-      p += n;
-    };
-    d->time = *p++;
-    get(d->qpos, m->nq);
-    get(d->qvel, m->nv);
-    get(d->act, m->na);
-    const double* warmstart = p;
-    get(d->qacc_warmstart, m->nv);
-    get(d->ctrl, m->nu);
-    get(d->mocap_pos, 3 * m->nmocap);
-    get(d->mocap_quat, 4 * m->nmocap);
-    get(m->body_pos, 3 * m->nbody);
-    get(m->site_pos, 3 * m->nsite);
-    // derived quantities for Read and Render; the warm start stays as saved
-    mj_forward(m, d);
-    std::copy(warmstart, warmstart + m->nv, d->qacc_warmstart);
+    DEMOGEN_RETURN_IF_ERROR(RestoreMujocoState(state, model_.get(), data_.get()));
     reset_ = true;
     return OkStatus();
   }
@@ -399,18 +349,6 @@ class MujocoSimulator final : public Simulator {
       }
     }
     return OkStatus();
-  }
-
-  std::vector<double> Header() const {
-    const mjModel* m = model_.get();
-    return {kStateVersion, double(m->nq),     double(m->nv),    double(m->na),
-            double(m->nu), double(m->nmocap), double(m->nbody), double(m->nsite)};
-  }
-
-  size_t StateSize() const {
-    const mjModel* m = model_.get();
-    return Header().size() + 1 + m->nq + 2 * m->nv + m->na + m->nu + 7 * m->nmocap + 3 * m->nbody +
-           3 * m->nsite;
   }
 
   void Clear() {
