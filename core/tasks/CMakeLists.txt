@@ -16,13 +16,13 @@ target_include_directories(demogen_tasks PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(demogen_tasks PUBLIC demogen::core)
-# where TaskSuite::DefaultDirectory looks: the source tree first, then the install tree
+# where TaskSuite::DefaultDirectory looks: the source tree first, then the install tree (the
+# top-level CMakeLists installs configs/, tasks included)
 target_compile_definitions(demogen_tasks PRIVATE
   DEMOGEN_TASKS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/configs/tasks"
   DEMOGEN_TASKS_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/demogen/configs/tasks")
 install(TARGETS demogen_tasks EXPORT demogenTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/tasks DESTINATION ${CMAKE_INSTALL_DATADIR}/demogen/configs)
 
 # expert-table: the per-task success table of the scripted experts on a simulator plugin
 add_executable(expert-table tools/expert_table.cc)
