@@ -6,7 +6,8 @@ add_library(demogen_testkit OBJECT
   src/conformance.cc
   src/generic_suite.cc
   src/simulator_suite.cc
-  src/prompt_expander_suite.cc)
+  src/prompt_expander_suite.cc
+  src/video_generator_suite.cc)
 add_library(demogen::testkit ALIAS demogen_testkit)
 set_target_properties(demogen_testkit PROPERTIES EXPORT_NAME testkit)
 target_include_directories(demogen_testkit PUBLIC

@@ -481,7 +481,7 @@ TEST_F(ExpanderOpenAiTest, PlanRejectsAnInvalidPlanWithTheReason) {
            {R"j([{"primitive": "move", "entity": "knob"}])j",
             "steps[0].entity \"knob\" is not a body or site of scene 'test-door'; it has: door, door_link, handle"},
            {R"j([{"primitive": "move", "entity": "handle"}, {"primitive": "fly"}])j",
-            R"j(steps[1].primitive "fly" is not a known primitive; allowed: "move", "descend", "grip", "release", "push", "pull", "press", "rotate", "slide")j"},
+            R"j(steps[1].primitive "fly" is not a known primitive; allowed: move, descend, grip, release, push, pull, press, rotate, slide)j"},
            {R"j([{"primitive": "grip", "gripper": 2}])j", "steps[0].gripper = 2 is outside [-1, 1]"},
            {R"j([{"primitive": "push", "gain": 0}])j", "steps[0].gain must be > 0"},
            {R"j([{"primitive": "push", "tolerance": -0.1}])j", "steps[0].tolerance must be > 0"},

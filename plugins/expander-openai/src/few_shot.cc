@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "model_json.h"
-#include "plan_vocabulary.h"
+#include "demogen/plan.h"
 
 namespace demogen::expander_openai {
 namespace {
@@ -26,6 +26,13 @@ const char* kExpandSystemPrompt =
     "\"objects\": [string, ...], \"actions\": [string, ...], \"context\": [string, ...]}. "
     "objects and actions must not be empty; context may be empty.";
 
+// the primitives as JSON strings, as the model is to write them: "move", "descend", ...
+std::string QuotedPrimitives() {
+  std::string out;
+  for (const PlanPrimitive& p : kPlanPrimitives) out += (out.empty() ? "\"" : ", \"") + std::string(p.name) + "\"";
+  return out;
+}
+
 std::string PlanSystemPrompt() {
   return "You are the motion planner of DemoGen. You are given an expanded task prompt and the "
          "scene the robot sees: the hand's start and workspace, bodies with their world positions, "
@@ -34,7 +41,7 @@ std::string PlanSystemPrompt() {
          "floating two-finger gripper as a short program of primitives, each moving the hand to a "
          "target point of a scene entity plus an offset. Reply with one JSON object and nothing "
          "else: {\"steps\": [{\"primitive\": one of [" +
-         PlanPrimitiveList() +
+         QuotedPrimitives() +
          "], \"entity\": the name of a body or site of the scene the target is relative to, or "
          "\"\" for an absolute target, \"offset\": [dx, dy, dz] in metres, \"gripper\": from -1 "
          "(open) to 1 (closed), held during the step, \"gain\": a number > 0 (action = gain * "

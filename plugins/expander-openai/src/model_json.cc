@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "plan_vocabulary.h"
+#include "demogen/plan.h"
 
 namespace demogen::expander_openai {
 namespace {
@@ -150,9 +150,9 @@ Expected<PlanStep> ParseStep(const json& step, size_t index, const std::set<std:
     return InvalidArgumentError(where + ".primitive must be a string, not " + TypeName(*primitive));
   }
   out.primitive = primitive->get<std::string>();
-  if (!IsPlanPrimitive(out.primitive)) {
+  if (FindPlanPrimitive(out.primitive) == nullptr) {
     return InvalidArgumentError(where + ".primitive \"" + out.primitive +
-                                "\" is not a known primitive; allowed: " + PlanPrimitiveList());
+                                "\" is not a known primitive; allowed: " + PlanPrimitiveNames());
   }
 
   // the entity: "" or a body or site of the scene

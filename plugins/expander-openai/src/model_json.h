@@ -36,7 +36,7 @@ Expected<nlohmann::json> ParseReplyObject(const std::string& content);
 /// `context` (optional) not an array of strings.
 Expected<ExpandedPrompt> ParseExpansion(const nlohmann::json& object, const std::string& instruction);
 
-/// Reads a plan object. Every step needs a primitive of kPlanPrimitives; `entity` (default "")
+/// Reads a plan object. Every step needs a primitive of demogen::kPlanPrimitives; `entity` (default "")
 /// must be empty or in `entities` unless `entities` is null; `offset` three finite numbers;
 /// `gripper` in [-1, 1]; `gain` and `tolerance` finite and > 0; `max_steps` an integer >= 1.
 /// Absent optional fields take PlanStep's defaults. At least one step.

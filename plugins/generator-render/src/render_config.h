@@ -1,0 +1,41 @@
+// generator-render: the plugin's configuration, a plain struct with a Serialize visitor.
+#pragma once
+
+#include "demogen/config_struct.h"
+
+namespace demogen::generator_render {
+
+/// Settings of the render generator. Copyable and movable.
+struct RenderGeneratorConfig {
+  bool full_rate = true;
+  int step_budget = 500;
+  bool pose_video = true;
+  double pose_hand_radius = 0.018;
+  double pose_finger_radius = 0.008;
+  bool record_oracle_actions = false;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(DEMOGEN_NVP(full_rate),
+             "true: `video` holds a frame after reset and after every control step (80 Hz, what "
+             "the dynamics labeler reads) and metadata `sampled_frames` lists the indices of the "
+             "sampled clip; false: only the sampled clip is rendered and returned "
+             "(request.max_frames frames every request.frame_skip control steps)");
+    a->Visit(DEMOGEN_NVP(step_budget),
+             "most control steps one demonstration may take over all plan steps (the task "
+             "horizon); running out is reported in the metadata, not an error",
+             Range{1, 100000});
+    a->Visit(DEMOGEN_NVP(pose_video),
+             "draw the pose video: the hand and both fingers on black frames, one per video frame");
+    a->Visit(DEMOGEN_NVP(pose_hand_radius), "radius of the hand disc of the pose video in metres",
+             Range{0.001, 0.2});
+    a->Visit(DEMOGEN_NVP(pose_finger_radius),
+             "radius of the finger strokes and tips of the pose video in metres", Range{0.001, 0.2});
+    a->Visit(DEMOGEN_NVP(record_oracle_actions),
+             "ORACLE ABLATIONS ONLY: write the executed actions [dx, dy, dz, grip] into the "
+             "metadata under \"oracle_actions\"; a demo made with this on must be labelled as an "
+             "oracle ablation, never as generated+<labeler>");
+  }
+};
+
+}  // namespace demogen::generator_render
