@@ -75,7 +75,12 @@ Status RunJob(const RunConfig& config, PluginRegistry& registry, const std::stri
   HostLog().Info("run directory " + run_dir->path() + " (job " + job_name + ", config hash " +
                  config.Hash().substr(0, 12) + ")");
   JobContext context(config, *run_dir, registry);
-  Status s = job->run(context);
+  Status s;
+  try {
+    s = job->run(context);
+  } catch (const std::exception& e) {
+    s = InternalError("job " + job_name + " threw an exception: " + e.what());
+  }
   if (!s.ok()) {
     HostLog().Error("job " + job_name + " failed: " + s.message());
     (void)run_dir->WriteFile("FAILED", s.ToString() + "\n");

@@ -63,15 +63,21 @@ void InitLogging(const std::string& level) {
   s.terminal->set_level(spdlog::level::from_str(level));
 }
 
-void AddLogFile(const std::string& path) {
+Status AddLogFile(const std::string& path) {
   GetOrMake("demogen");
   Sinks& s = State();
   std::lock_guard lock(s.mutex);
-  auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, /*truncate=*/false);
+  std::shared_ptr<spdlog::sinks::basic_file_sink_mt> file;
+  try {
+    file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, /*truncate=*/false);
+  } catch (const spdlog::spdlog_ex& e) {
+    return UnavailableError("cannot open log file '" + path + "': " + e.what());
+  }
   file->set_level(spdlog::level::debug);
   file->set_pattern("%Y-%m-%dT%H:%M:%S.%e [%n] %l: %v");
   s.files.push_back(file);
   for (const auto& l : s.loggers) l->sinks().push_back(file);
+  return OkStatus();
 }
 
 void FlushLogs() {

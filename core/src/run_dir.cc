@@ -47,15 +47,19 @@ Expected<std::unique_ptr<RunDirectory>> RunDirectory::Create(const std::string& 
     char stamp[32];
     std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
     fs::path base = fs::absolute(runs_dir) / (name + "-" + stamp);
+    fs::create_directories(base.parent_path(), ec);
+    if (ec) return UnavailableError("cannot create '" + base.parent_path().string() + "': " + ec.message());
+    // create_directory says whether it made the folder, so two runs never share one
     dir = base;
-    for (int i = 2; fs::exists(dir); ++i) dir = base.string() + "-" + std::to_string(i);
-    fs::create_directories(dir, ec);
-    if (ec) return UnavailableError("cannot create run directory '" + dir.string() + "': " + ec.message());
+    for (int i = 2; !fs::create_directory(dir, ec); ++i) {
+      if (ec) return UnavailableError("cannot create run directory '" + dir.string() + "': " + ec.message());
+      dir = base.string() + "-" + std::to_string(i);
+    }
   }
   std::unique_ptr<RunDirectory> run(new RunDirectory(dir.string()));
   run->metrics_.open(run->File("metrics.jsonl"), std::ios::app);
   if (!run->metrics_) return UnavailableError("cannot write '" + run->File("metrics.jsonl") + "'");
-  AddLogFile(run->File("run.log"));
+  DEMOGEN_RETURN_IF_ERROR(AddLogFile(run->File("run.log")));
   return run;
 }
 

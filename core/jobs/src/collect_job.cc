@@ -136,7 +136,7 @@ max = 9
 
 [tasks_dir]
 type = "string"
-doc = "folder of task files; empty: the shipped configs/tasks"
+doc = "folder of task files (relative to the working directory); empty: the shipped configs/tasks"
 default = ""
 )schema";
 
@@ -178,6 +178,16 @@ Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
   return c;
 }
 
+// control steps per second of a scene (80 for MetaWorld: 0.0025 s x 5 substeps)
+double ControlRate(const Scene& scene) { return 1.0 / (scene.physics.timestep * scene.physics.substeps); }
+
+Status MakeDirectory(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return UnavailableError("cannot create '" + dir.string() + "': " + ec.message());
+  return OkStatus();
+}
+
 struct DemoOutcome {
   std::string name;  // demo_N
   bool success = false;
@@ -190,12 +200,14 @@ Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c,
                                   data::DatasetWriter& writer, const std::string& video_path) {
   DemoOutcome out;
   DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> obs, env.Reset(seed));
-  tasks::EpsilonGreedyExpert expert(env.task(), c.epsilon, seed ^ 0x9e3779b97f4a7c15ULL);
+  tasks::EpsilonGreedyExpert expert(env.task(), c.epsilon, tasks::ExpertNoiseSeed(seed));
   DEMOGEN_RETURN_IF_ERROR(writer.BeginDemo({env.task().info, seed, "expert"}));
   std::unique_ptr<data::VideoWriter> video;
   if (c.videos) {
-    DEMOGEN_ASSIGN_OR_RETURN(data::VideoWriter v, data::VideoWriter::Create(video_path, c.camera.width, c.camera.height,
-                                                                            data::VideoOptions{}));
+    data::VideoOptions options;
+    options.fps = ControlRate(env.scene());  // one frame per control step: real time
+    DEMOGEN_ASSIGN_OR_RETURN(data::VideoWriter v,
+                             data::VideoWriter::Create(video_path, c.camera.width, c.camera.height, options));
     video = std::make_unique<data::VideoWriter>(std::move(v));
   }
   for (int t = 0; t < c.max_steps; ++t) {
@@ -235,9 +247,7 @@ Status RunCollectJob(JobContext& context) {
   const std::string backend = context.config().plugins.at("simulator").info->name;
   const fs::path datasets = fs::path(context.run_dir().path()) / "datasets";
   const fs::path videos = fs::path(context.run_dir().path()) / "videos";
-  std::error_code ec;
-  fs::create_directories(datasets, ec);
-  if (c.videos) fs::create_directories(videos, ec);
+  DEMOGEN_RETURN_IF_ERROR(MakeDirectory(datasets));
 
   HostLog().Info("collect: " + std::to_string(selected.size()) + " tasks x " + std::to_string(c.episodes) +
                  " demos on " + backend + ", epsilon " + std::to_string(c.epsilon) + ", " +
@@ -264,12 +274,12 @@ Status RunCollectJob(JobContext& context) {
     data::DatasetInfo info;
     info.env_args = env_args;
     info.provenance = "expert";
-    info.fps = 80.0;
+    info.fps = ControlRate(env.scene());
     info.compression_level = c.compression_level;
     info.attributes = {{"config_hash", context.config().Hash()}, {"simulator", backend}};
     const fs::path file = datasets / (task->info.name + ".hdf5");
     DEMOGEN_ASSIGN_OR_RETURN(data::DatasetWriter writer, data::DatasetWriter::Create(file, info));
-    if (c.videos) fs::create_directories(videos / task->info.name, ec);
+    if (c.videos) DEMOGEN_RETURN_IF_ERROR(MakeDirectory(videos / task->info.name));
     int successes = 0;
     std::vector<std::string> demo_names;
     for (int e = 0; e < c.episodes; ++e) {

@@ -52,7 +52,7 @@ default = true
 
 [tasks_dir]
 type = "string"
-doc = "folder of task files; empty: the shipped configs/tasks"
+doc = "folder of task files (relative to the working directory); empty: the shipped configs/tasks"
 default = ""
 )schema";
 
@@ -130,7 +130,8 @@ Status RunExpertsJob(JobContext& context) {
       if (d.first_success > 0) firsts.push_back(d.first_success);
     }
     std::sort(firsts.begin(), firsts.end());
-    int median = firsts.empty() ? -1 : firsts[firsts.size() / 2];
+    const size_t n = firsts.size();
+    double median = n == 0 ? -1 : (n % 2 ? firsts[n / 2] : 0.5 * (firsts[n / 2 - 1] + firsts[n / 2]));
     double rate = run.episodes ? static_cast<double>(run.successes) / run.episodes : 0;
     Interval ci = WilsonInterval(run.successes, run.episodes);
     total_episodes += run.episodes;
@@ -142,10 +143,10 @@ Status RunExpertsJob(JobContext& context) {
                                          {"wilson95", {ci.low, ci.high}}, {"median_first_success", median},
                                          {"per_episode", seeds}};
     char line[256];
-    std::snprintf(line, sizeof line, "| %s | %d | %d | %.2f | [%.2f, %.2f] | %d |\n", task->info.name.c_str(),
+    std::snprintf(line, sizeof line, "| %s | %d | %d | %.2f | [%.2f, %.2f] | %g |\n", task->info.name.c_str(),
                   run.episodes, run.successes, rate, ci.low, ci.high, median);
     table << line;
-    std::snprintf(line, sizeof line, "%s,%d,%d,%.4f,%.4f,%.4f,%d\n", task->info.name.c_str(), run.episodes,
+    std::snprintf(line, sizeof line, "%s,%d,%d,%.4f,%.4f,%.4f,%g\n", task->info.name.c_str(), run.episodes,
                   run.successes, rate, ci.low, ci.high, median);
     csv << line;
     nlohmann::json metric = {{"event", "experts.task"}, {"task", task->info.name}, {"episodes", run.episodes},

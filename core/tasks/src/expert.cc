@@ -69,7 +69,7 @@ Expected<ExpertRun> RunExpert(TaskEnv& env, int episodes, uint64_t first_seed, d
     uint64_t seed = first_seed + static_cast<uint64_t>(e);
     DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> obs, env.Reset(seed));
     // the noise stream is independent of the layout stream of the same seed
-    EpsilonGreedyExpert expert(env.task(), epsilon, seed ^ 0x9e3779b97f4a7c15ULL);
+    EpsilonGreedyExpert expert(env.task(), epsilon, ExpertNoiseSeed(seed));
     ExpertEpisode ep;
     ep.seed = seed;
     for (int t = 0; t < env.task().horizon; ++t) {

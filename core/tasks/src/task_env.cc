@@ -114,11 +114,7 @@ Expected<StepResult> TaskEnv::Step(const std::vector<double>& action) {
                            std::to_string(task_->horizon) + " steps); call Reset to start another");
   }
   // move the mocap by at most 1 cm per axis, inside the task's box
-  const Gripper& g = scene_.gripper;
-  for (size_t i = 0; i < 3; ++i) {
-    double a = std::clamp(action[i], -1.0, 1.0);
-    mocap_[i] = std::clamp(mocap_[i] + 0.01 * a, g.mocap_low[i], g.mocap_high[i]);
-  }
+  mocap_ = AdvanceMocap(mocap_, {action[0], action[1], action[2]}, scene_.gripper);
   Control control;
   control.mocap = mocap_;
   control.grip = std::clamp(action[3], -1.0, 1.0);

@@ -28,7 +28,6 @@ namespace {
 
 constexpr const char* kPluginName = "generator-render";
 constexpr const char* kPluginVersion = "0.1.0";
-constexpr double kActionScale = 0.01;  // MetaWorld: metres of mocap travel per unit action
 
 // what a plan step's target is relative to
 struct EntityRef {
@@ -231,10 +230,10 @@ class RenderGenerator final : public VideoGenerator {
           // the tracking action, applied to the mocap as MetaWorld scales it
           const Vec3 target = TargetOf(refs[i], step, readout);
           std::array<double, 4> action{0, 0, 0, grip};
-          for (int k = 0; k < 3; ++k) {
-            if (!hold) action[k] = std::clamp(step.gain * (target[k] - readout.hand[k]), -1.0, 1.0);
-            mocap[k] = std::clamp(mocap[k] + kActionScale * action[k], gripper.mocap_low[k], gripper.mocap_high[k]);
+          for (int k = 0; k < 3 && !hold; ++k) {
+            action[k] = std::clamp(step.gain * (target[k] - readout.hand[k]), -1.0, 1.0);
           }
+          mocap = AdvanceMocap(mocap, {action[0], action[1], action[2]}, gripper);
           Status stepped = sim.Step(Control{mocap, grip});
           if (!stepped.ok()) return stepped.WithPrefix(StepName(i, step) + ", control step " + std::to_string(executed + 1));
           ++executed;
@@ -271,7 +270,7 @@ class RenderGenerator final : public VideoGenerator {
                                    {"sampled_control_steps", sampled_steps},
                                    {"sampled_fps", control_hz / request.frame_skip}};
     if (config_.record_oracle_actions) meta["oracle_actions"] = actions;
-    demo.metadata_json = meta.dump();
+    demo.metadata_json = meta.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     host_.logger().Debug("executed " + std::to_string(executed) + " control steps, " +
                          std::to_string(demo.video.frames.size()) + " frames");
     return demo;

@@ -637,6 +637,11 @@ Expected<std::string> BuildMjcf(const Scene& scene, const MjcfOptions& options) 
 }
 
 Expected<ModelPtr> LoadMjcf(std::string_view xml, std::string_view model_name) {
+  // MuJoCo's default warning handler writes MUJOCO_LOG.TXT into the working directory; every
+  // user of this library gets stderr instead unless it installed a handler of its own
+  if (mju_user_warning == nullptr) {
+    mju_user_warning = [](const char* message) { std::fprintf(stderr, "MuJoCo warning: %s\n", message); };
+  }
   // a VFS is ~2 MB of file-name table; keep it off the stack
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());

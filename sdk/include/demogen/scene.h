@@ -116,6 +116,22 @@ struct Control {
   double grip = -1;
 };
 
+/// MetaWorld's action scale: metres of mocap travel per unit of action per control step.
+inline constexpr double kActionScale = 0.01;
+
+/// The mocap target after one action: each axis moves by kActionScale * clip(a, -1, 1),
+/// then the target is clipped to the gripper's mocap box. The one definition of how an
+/// action moves the hand, shared by the task environment and every plan executor.
+inline Vec3 AdvanceMocap(const Vec3& mocap, const Vec3& action, const Gripper& gripper) {
+  Vec3 next;
+  for (size_t i = 0; i < 3; ++i) {
+    double a = action[i] < -1.0 ? -1.0 : (action[i] > 1.0 ? 1.0 : action[i]);
+    double m = mocap[i] + kActionScale * a;
+    next[i] = m < gripper.mocap_low[i] ? gripper.mocap_low[i] : (m > gripper.mocap_high[i] ? gripper.mocap_high[i] : m);
+  }
+  return next;
+}
+
 /// What the backend reports after reset and after each step.
 struct Readout {
   double time = 0;

@@ -64,8 +64,6 @@ TEST_P(GenericConformance, CreateRejectsWrongTypeWithStatus) {
 }
 
 TEST_P(GenericConformance, DestroysOnAnotherThread) {
-  Status created;
-  std::shared_ptr<void> keep;
   const auto& t = GetParam();
   auto host = std::make_shared<core::PluginHost>("plugin." + t.info->name, "", "");
   auto made = t.registry->CreateRaw(*t.info, t.config, *host);

@@ -171,6 +171,7 @@ TEST_P(SimulatorConformance, BadCallsAreErrorsNotCrashes) {
   Status early = sim->Step({{0, 0.6, 0.2}, 0});
   EXPECT_EQ(early.code(), StatusCode::kFailedPrecondition) << early.ToString();
   auto task = Suite().Find("reach");
+  ASSERT_TRUE(task.ok()) << task.status().ToString();
   auto env = TaskEnv::Create(*sim, **task);
   ASSERT_TRUE(env.ok());
   ASSERT_TRUE(env->Reset(0).ok());

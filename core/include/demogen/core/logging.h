@@ -5,6 +5,7 @@
 #include <string>
 
 #include "demogen/logger.h"
+#include "demogen/status.h"
 
 namespace demogen::core {
 
@@ -13,7 +14,7 @@ namespace demogen::core {
 void InitLogging(const std::string& level = "info");
 
 /// Adds a file sink (every level from debug up) to all loggers, e.g. the run's log file.
-void AddLogFile(const std::string& path);
+Status AddLogFile(const std::string& path);
 
 /// Writes all buffered log lines to their sinks.
 void FlushLogs();

@@ -51,6 +51,10 @@ class EpsilonGreedyExpert {
 };
 
 /// Per-episode outcome of an expert run.
+/// The seed of episode `seed`'s epsilon-greedy noise stream: independent of its layout stream,
+/// and the same for every job that runs the expert (experts tables and collected demos match).
+inline uint64_t ExpertNoiseSeed(uint64_t seed) { return seed ^ 0x9e3779b97f4a7c15ULL; }
+
 struct ExpertEpisode {
   uint64_t seed = 0;
   bool success = false;       // the predicate held at some step within the horizon
