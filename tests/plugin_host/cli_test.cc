@@ -91,6 +91,8 @@ TEST(CliTest, PluginsListAndInfo) {
   Result unknown = Cli("plugins info fixture.ech --plugin-path " + kFixtures);
   EXPECT_EQ(unknown.code, 2);
   EXPECT_THAT(unknown.output, HasSubstr("did you mean 'fixture.echo'?"));
+  EXPECT_THAT(unknown.output, HasSubstr("- Searched : " + kFixtures + "  [--plugin-path]"));
+  EXPECT_THAT(unknown.output, HasSubstr("- Rejected : " + kFixtures + "/libfixture-abi-major.so"));
 }
 
 TEST(CliTest, PluginsCheckRunsTheConformanceKit) {

@@ -3,7 +3,9 @@
 // Exit codes: 0 success, 2 bad usage or configuration, 1 failure while running.
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -121,9 +123,14 @@ int PluginsInfo(const std::string& name, const std::vector<std::string>& paths, 
     }
     names.push_back(p->name);
   }
-  return Fail(demogen::NotFoundError("no plugin named '" + name + "'" + core::DidYouMean(name, names) +
-                                     "; installed: " + (names.empty() ? "(none)" : core::Join(names))),
-              kUsageError);
+  // the same report a run gives: where it looked, what it refused, what exists
+  std::string report = "no plugin named '" + name + "'" + core::DidYouMean(name, names) +
+                       "; found: " + (names.empty() ? "(none)" : core::Join(names));
+  for (const auto& d : registry->search_dirs()) report += "\n- Searched : " + d.path + "  [" + d.origin + "]";
+  for (const auto& r : registry->rejections()) {
+    report += "\n- Rejected : " + r.library_path + (r.plugin.empty() ? "" : " [" + r.plugin + "]") + ": " + r.reason;
+  }
+  return Fail(demogen::NotFoundError(report), kUsageError);
 }
 
 int PluginsCheck(const std::string& library, const std::string& plugin, const std::string& config) {
@@ -141,7 +148,7 @@ int PluginsCheck(const std::string& library, const std::string& plugin, const st
   argv.push_back(nullptr);
   std::fflush(nullptr);
   execv(checker.c_str(), argv.data());
-  return Fail(demogen::UnavailableError("cannot run '" + checker + "'"), kRuntimeError);
+  return Fail(demogen::UnavailableError("cannot run '" + checker + "': " + std::strerror(errno)), kRuntimeError);
 }
 
 // loads FILE with --set overrides and resolves it (plugins found, every table validated)

@@ -30,10 +30,11 @@ std::optional<int64_t> DemoIndex(std::string_view name) {
   return value;
 }
 
-// names of the links in a group, in HDF5's (alphabetical) order
-std::vector<std::string> LinkNames(hid_t group) {
+// names of the links in a group, in HDF5's (alphabetical) order; *listed says whether HDF5
+// could iterate the group at all (a damaged group is not an empty one)
+std::vector<std::string> LinkNames(hid_t group, bool* listed = nullptr) {
   std::vector<std::string> names;
-  H5Literate(
+  herr_t result = H5Literate(
       group, H5_INDEX_NAME, H5_ITER_INC, nullptr,
       [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
         static_cast<std::vector<std::string>*>(data)->emplace_back(name);
@@ -41,6 +42,7 @@ std::vector<std::string> LinkNames(hid_t group) {
       },
       &names);
   H5Eclear2(H5E_DEFAULT);
+  if (listed != nullptr) *listed = result >= 0;
   return names;
 }
 
@@ -297,7 +299,10 @@ Expected<DatasetReader> DatasetReader::Open(const std::filesystem::path& path) {
   impl->attributes = StringAttrs(impl->file.get());
   // demos sorted by index, not by name
   std::vector<std::pair<int64_t, std::string>> indexed;
-  for (auto& name : LinkNames(impl->data.get())) {
+  bool listed = false;
+  std::vector<std::string> links = LinkNames(impl->data.get(), &listed);
+  if (!listed) return DataLossError(path.string() + ": the 'data' group cannot be read (damaged file?)");
+  for (auto& name : links) {
     if (auto index = DemoIndex(name)) indexed.emplace_back(*index, std::move(name));
   }
   std::sort(indexed.begin(), indexed.end());

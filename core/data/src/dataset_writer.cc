@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <ctime>
 #include <set>
@@ -55,12 +57,15 @@ Status CheckEnvArgs(const std::string& text) {
 }
 
 // makes sure a file's contents reach the disk before it is renamed into place
-void SyncPath(const std::filesystem::path& path) {
+// flushes a file or directory to disk; the commit is only as durable as this
+Status SyncPath(const std::filesystem::path& path) {
   int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
+  if (fd < 0) return DataLossError("cannot open " + path.string() + " to sync it: " + std::strerror(errno));
+  int synced = ::fsync(fd);
+  int error = errno;
+  ::close(fd);
+  if (synced != 0) return DataLossError("cannot sync " + path.string() + " to disk: " + std::strerror(error));
+  return OkStatus();
 }
 
 // the shape of one camera's frames, fixed by the first frame of the dataset
@@ -441,16 +446,19 @@ struct DatasetWriter::Impl {
       return s;
     }
     // the rename is the commit: readers see the old file or the whole new one
-    SyncPath(partial);
+    if (Status synced = SyncPath(partial); !synced.ok()) {
+      failed = true;
+      return synced;
+    }
     std::error_code ec;
     std::filesystem::rename(partial, path, ec);
     if (ec) {
       failed = true;
       return InternalError("cannot rename " + partial.string() + " to " + path.string() + ": " + ec.message());
     }
-    SyncPath(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path());
+    // the file is in place; a directory that cannot be synced is reported, not undone
     committed = true;
-    return OkStatus();
+    return SyncPath(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path());
   }
 
   // closes everything and removes the partial file unless it is kept for debugging
