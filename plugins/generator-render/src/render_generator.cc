@@ -36,8 +36,6 @@ struct EntityRef {
   size_t index = 0;
 };
 
-bool Finite(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
-
 double Distance(const Vec3& a, const Vec3& b) {
   return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
 }
@@ -68,7 +66,7 @@ Expected<std::vector<EntityRef>> CheckPlan(const MotionPlan& plan, const Scene& 
       return InvalidArgumentError(where + ": unknown primitive \"" + step.primitive +
                                   "\"; the allowed primitives are " + PlanPrimitiveNames());
     }
-    if (!Finite(step.offset)) {
+    if (!IsFinite(step.offset)) {
       return InvalidArgumentError(where + ": offset holds a non-finite value; every plan number must be finite");
     }
     if (!std::isfinite(step.gripper) || !std::isfinite(step.gain) || !std::isfinite(step.tolerance)) {
@@ -126,7 +124,7 @@ Status CheckRequest(const GenerateRequest& request) {
                                 std::to_string(physics.timestep) + ", substeps " +
                                 std::to_string(physics.substeps) + ")");
   }
-  if (!Finite(request.layout.mocap)) {
+  if (!IsFinite(request.layout.mocap)) {
     return InvalidArgumentError("layout.mocap holds a non-finite value");
   }
   return OkStatus();

@@ -29,8 +29,6 @@ btTransform ToBt(const Pose& p) {
 }
 Pose FromBt(const btTransform& t) { return {FromBt(t.getOrigin()), FromBt(t.getRotation())}; }
 
-bool Finite(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
-
 const Material* MaterialOf(const btCollisionObjectWrapper* wrap) {
   return static_cast<const Material*>(wrap->getCollisionObject()->getUserPointer());
 }
@@ -208,7 +206,7 @@ std::unique_ptr<btCollisionShape> MakeShape(const Geom& g, double margin) {
 
 Status CheckGeom(const Body& body, const Geom& g) {
   auto name = "geom '" + g.name + "' of body '" + body.name + "'";
-  if (!Finite(g.size) || !Finite(g.pose.pos)) {
+  if (!IsFinite(g.size) || !IsFinite(g.pose.pos)) {
     return InvalidArgumentError(name + " has a non-finite size or position");
   }
   int needed = g.type == GeomType::kBox ? 3 : g.type == GeomType::kSphere ? 1 : 2;
@@ -299,7 +297,7 @@ Status BulletSimulator::Build(const Scene& scene) {
       return InvalidArgumentError("body '" + b.name + "' names parent '" + b.parent +
                                   "', which is not defined before it");
     }
-    if (!Finite(b.pose.pos)) return InvalidArgumentError("body '" + b.name + "' has a non-finite pose");
+    if (!IsFinite(b.pose.pos)) return InvalidArgumentError("body '" + b.name + "' has a non-finite pose");
     for (const auto& g : b.geoms) DEMOGEN_RETURN_IF_ERROR(CheckGeom(b, g));
     names[b.name] = static_cast<int>(i);
   }
@@ -583,7 +581,7 @@ Status BulletSimulator::BuildJoints() {
       joint_names[j.name] = static_cast<int>(i);
       if (j.type != JointType::kFree) {
         btVector3 axis = ToBt(j.axis);
-        if (!(axis.length() > 1e-9) || !Finite(j.axis) || !Finite(j.anchor)) {
+        if (!(axis.length() > 1e-9) || !IsFinite(j.axis) || !IsFinite(j.anchor)) {
           return InvalidArgumentError("joint '" + j.name + "' of body '" + b.name +
                                       "' needs a finite, non-zero axis and a finite anchor");
         }
@@ -756,7 +754,7 @@ void BulletSimulator::DropContactCaches() const {
 
 Status BulletSimulator::Reset(const Layout& layout) {
   if (!built_) return FailedPreconditionError("Reset called before Build");
-  if (!Finite(layout.mocap)) return InvalidArgumentError("layout.mocap is not finite");
+  if (!IsFinite(layout.mocap)) return InvalidArgumentError("layout.mocap is not finite");
   std::map<std::string, int> body_index, site_index;
   std::map<std::string, std::pair<int, int>> joint_index;
   for (size_t i = 0; i < scene_.bodies.size(); ++i) {
@@ -779,7 +777,7 @@ Status BulletSimulator::Reset(const Layout& layout) {
   for (const auto& [name, pos] : layout.body_positions) {
     auto it = body_index.find(name);
     if (it == body_index.end()) return NotFoundError("layout moves unknown body '" + name + "'");
-    if (!Finite(pos)) return InvalidArgumentError("layout position of body '" + name + "' is not finite");
+    if (!IsFinite(pos)) return InvalidArgumentError("layout position of body '" + name + "' is not finite");
     const BodyLink& link = links_[it->second];
     if (rigids_[link.rigid]->root != it->second) {
       return InvalidArgumentError("layout moves body '" + name +
@@ -802,7 +800,7 @@ Status BulletSimulator::Reset(const Layout& layout) {
   for (const auto& [name, pos] : layout.site_positions) {
     auto it = site_index.find(name);
     if (it == site_index.end()) return NotFoundError("layout moves unknown site '" + name + "'");
-    if (!Finite(pos)) return InvalidArgumentError("layout position of site '" + name + "' is not finite");
+    if (!IsFinite(pos)) return InvalidArgumentError("layout position of site '" + name + "' is not finite");
     sites[it->second] = pos;
   }
   zero_poses_ = std::move(zero);
@@ -826,7 +824,7 @@ Status BulletSimulator::Reset(const Layout& layout) {
 
 Status BulletSimulator::Step(const Control& control) {
   if (!reset_) return FailedPreconditionError("Step called before Reset");
-  if (!Finite(control.mocap) || !std::isfinite(control.grip)) {
+  if (!IsFinite(control.mocap) || !std::isfinite(control.grip)) {
     return InvalidArgumentError("control holds a non-finite value (mocap " +
                                 std::to_string(control.mocap[0]) + ", " + std::to_string(control.mocap[1]) +
                                 ", " + std::to_string(control.mocap[2]) +

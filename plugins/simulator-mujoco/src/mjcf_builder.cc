@@ -96,18 +96,6 @@ std::string Escape(std::string_view s) {
   return out;
 }
 
-bool Finite(const Vec3& v) {
-  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
-bool Finite(const Quat& q) {
-  return std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
-}
-bool Finite(const Rgba& c) {
-  for (float x : c) {
-    if (!std::isfinite(x)) return false;
-  }
-  return true;
-}
 
 Quat Normalized(const Quat& q) {
   double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
@@ -198,11 +186,11 @@ Status Validate(const Scene& scene) {
   if (ph.substeps < 1) {
     return InvalidArgumentError("scene '" + scene.name + "': physics.substeps must be >= 1");
   }
-  if (!Finite(ph.gravity))
+  if (!IsFinite(ph.gravity))
     return InvalidArgumentError("scene '" + scene.name + "': gravity is not finite");
 
   const Gripper& g = scene.gripper;
-  if (!Finite(g.init_pos) || !Finite(g.pad_half) || !std::isfinite(g.finger_open) ||
+  if (!IsFinite(g.init_pos) || !IsFinite(g.pad_half) || !std::isfinite(g.finger_open) ||
       !std::isfinite(g.right_range) || !std::isfinite(g.left_range) ||
       !std::isfinite(g.pad_friction) || !std::isfinite(g.finger_kp) ||
       !std::isfinite(g.weld_time_constant) || !std::isfinite(g.tip_offset)) {
@@ -234,7 +222,7 @@ Status Validate(const Scene& scene) {
           "' is not defined before it (parents come first in Scene::bodies)");
     }
     if (b.parent == b.name) return InvalidArgumentError("body '" + b.name + "' is its own parent");
-    if (!Finite(b.pose.pos) || !Finite(b.pose.quat)) {
+    if (!IsFinite(b.pose.pos) || !IsFinite(b.pose.quat)) {
       return InvalidArgumentError("body '" + b.name + "': pose is not finite");
     }
     if (b.pose.quat == Quat{0, 0, 0, 0})
@@ -242,7 +230,7 @@ Status Validate(const Scene& scene) {
     if (!std::isfinite(b.mass) || b.mass < 0) {
       return InvalidArgumentError("body '" + b.name + "': mass must be >= 0, got " + Num(b.mass));
     }
-    if (!Finite(b.inertia) || b.inertia[0] < 0 || b.inertia[1] < 0 || b.inertia[2] < 0) {
+    if (!IsFinite(b.inertia) || b.inertia[0] < 0 || b.inertia[1] < 0 || b.inertia[2] < 0) {
       return InvalidArgumentError("body '" + b.name + "': inertia must be >= 0");
     }
     bool has_inertia = b.inertia != Vec3{0, 0, 0};
@@ -270,7 +258,7 @@ Status Validate(const Scene& scene) {
         }
         continue;
       }
-      if (!Finite(j.axis) || !Finite(j.anchor) || !std::isfinite(j.lower) ||
+      if (!IsFinite(j.axis) || !IsFinite(j.anchor) || !std::isfinite(j.lower) ||
           !std::isfinite(j.upper) || !std::isfinite(j.damping) || !std::isfinite(j.armature) ||
           !std::isfinite(j.stiffness) || !std::isfinite(j.spring_ref) ||
           !std::isfinite(j.initial)) {
@@ -293,8 +281,8 @@ Status Validate(const Scene& scene) {
         if (!geoms.insert(geom.name).second)
           return InvalidArgumentError(label + " is defined twice");
       }
-      if (!Finite(geom.size) || !Finite(geom.pose.pos) || !Finite(geom.pose.quat) ||
-          !Finite(geom.rgba) || !std::isfinite(geom.friction) || !std::isfinite(geom.density)) {
+      if (!IsFinite(geom.size) || !IsFinite(geom.pose.pos) || !IsFinite(geom.pose.quat) ||
+          !IsFinite(geom.rgba) || !std::isfinite(geom.friction) || !std::isfinite(geom.density)) {
         return InvalidArgumentError(label + ": has a non-finite value");
       }
       bool ok = true;
@@ -341,7 +329,7 @@ Status Validate(const Scene& scene) {
     if (!s.body.empty() && !bodies.count(s.body)) {
       return InvalidArgumentError("site '" + s.name + "': body '" + s.body + "' does not exist");
     }
-    if (!Finite(s.pos) || !std::isfinite(s.radius) || !Finite(s.rgba)) {
+    if (!IsFinite(s.pos) || !std::isfinite(s.radius) || !IsFinite(s.rgba)) {
       return InvalidArgumentError("site '" + s.name + "': has a non-finite value");
     }
     if (s.radius <= 0) return InvalidArgumentError("site '" + s.name + "': radius must be > 0");

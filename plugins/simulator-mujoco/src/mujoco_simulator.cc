@@ -58,10 +58,6 @@ struct MujocoSimulatorConfig {
   }
 };
 
-bool Finite(const Vec3& v) {
-  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
-
 std::string VecText(const Vec3& v) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "(%g, %g, %g)", v[0], v[1], v[2]);
@@ -168,7 +164,7 @@ class MujocoSimulator final : public Simulator {
   Status Reset(const Layout& layout) override {
     WarningScope warnings(host_.logger());
     if (!model_) return FailedPreconditionError("Reset called before Build");
-    if (!Finite(layout.mocap))
+    if (!IsFinite(layout.mocap))
       return InvalidArgumentError("layout.mocap is not finite: " + VecText(layout.mocap));
     mjModel* m = model_.get();
     mjData* d = data_.get();
@@ -187,7 +183,7 @@ class MujocoSimulator final : public Simulator {
       auto it = body_by_name_.find(name);
       if (it == body_by_name_.end())
         return InvalidArgumentError("layout: the scene has no body '" + name + "'");
-      if (!Finite(pos))
+      if (!IsFinite(pos))
         return InvalidArgumentError("layout: body '" + name + "' position is not finite");
       auto free = free_joint_of_body_.find(it->second);
       for (int i = 0; i < 3; ++i) {
@@ -215,7 +211,7 @@ class MujocoSimulator final : public Simulator {
       auto it = site_by_name_.find(name);
       if (it == site_by_name_.end())
         return InvalidArgumentError("layout: the scene has no site '" + name + "'");
-      if (!Finite(pos))
+      if (!IsFinite(pos))
         return InvalidArgumentError("layout: site '" + name + "' position is not finite");
       for (int i = 0; i < 3; ++i) m->site_pos[3 * it->second + i] = pos[i];
       // a site compiled at its body's origin is marked "same frame" and would keep reading
@@ -241,7 +237,7 @@ class MujocoSimulator final : public Simulator {
   Status Step(const Control& control) override {
     WarningScope warnings(host_.logger());
     if (!reset_) return FailedPreconditionError("Step called before Reset");
-    if (!Finite(control.mocap) || !std::isfinite(control.grip)) {
+    if (!IsFinite(control.mocap) || !std::isfinite(control.grip)) {
       return InvalidArgumentError("control has a non-finite value: mocap " +
                                   VecText(control.mocap) + ", grip " +
                                   std::to_string(control.grip));

@@ -18,17 +18,13 @@ constexpr int kMaxSceneGeoms = 2000;
 // fast frames never draw shadows; a token map keeps the context small
 constexpr int kFastShadowSize = 64;
 
-bool Finite(const Vec3& v) {
-  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
-
 Status CheckCamera(const Camera& c) {
   if (c.width < 1 || c.height < 1 || c.width > kMaxSide || c.height > kMaxSide) {
     return InvalidArgumentError("camera size " + std::to_string(c.width) + "x" +
                                 std::to_string(c.height) + " is outside 1x1 .. " +
                                 std::to_string(kMaxSide) + "x" + std::to_string(kMaxSide));
   }
-  if (!Finite(c.lookat) || !std::isfinite(c.azimuth) || !std::isfinite(c.elevation)) {
+  if (!IsFinite(c.lookat) || !std::isfinite(c.azimuth) || !std::isfinite(c.elevation)) {
     return InvalidArgumentError("camera lookat, azimuth and elevation must be finite");
   }
   if (!(c.distance > 0) || !std::isfinite(c.distance)) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -17,6 +18,15 @@ inline namespace v1 {
 using Vec3 = std::array<double, 3>;
 /// A unit quaternion, (w, x, y, z).
 using Quat = std::array<double, 4>;
+
+/// True when every component is finite (no NaN, no infinity).
+template <typename T, size_t N>
+bool IsFinite(const std::array<T, N>& v) {
+  for (T x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
 
 /// A rigid transform.
 struct Pose {
