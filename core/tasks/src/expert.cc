@@ -28,6 +28,10 @@ Expected<Environment> Expert::PointsFor(const std::vector<double>& obs) const {
 
 Expected<int> Expert::Phase(const std::vector<double>& obs) const {
   DEMOGEN_ASSIGN_OR_RETURN(Environment env, PointsFor(obs));
+  return PhaseIn(env);
+}
+
+Expected<int> Expert::PhaseIn(const Environment& env) const {
   const auto& phases = task_->expert.phases;
   for (size_t i = 0; i < phases.size(); ++i) {
     if (phases[i].when.empty()) return static_cast<int>(i);
@@ -39,8 +43,8 @@ Expected<int> Expert::Phase(const std::vector<double>& obs) const {
 }
 
 Expected<std::vector<double>> Expert::Act(const std::vector<double>& obs) const {
-  DEMOGEN_ASSIGN_OR_RETURN(int index, Phase(obs));
   DEMOGEN_ASSIGN_OR_RETURN(Environment env, PointsFor(obs));
+  DEMOGEN_ASSIGN_OR_RETURN(int index, PhaseIn(env));
   const ExpertPhase& phase = task_->expert.phases[static_cast<size_t>(index)];
   const std::string where = task_->source_file + ": expert.phases[" + std::to_string(index) + "]";
   auto target = phase.target.EvaluateVec(env);

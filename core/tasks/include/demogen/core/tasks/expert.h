@@ -29,6 +29,8 @@ class Expert {
 
  private:
   Expected<Environment> PointsFor(const std::vector<double>& observation) const;
+  // the phase for points already computed from the observation
+  Expected<int> PhaseIn(const Environment& env) const;
 
   const TaskDefinition* task_;
 };
