@@ -316,14 +316,9 @@ Job CollectJob() {
   job.required_kinds = {"simulator"};
   job.run = RunCollectJob;
   job.default_config = "collect.toml";
-  job.flags = {
-      {"simulator", "simulator.plugin", "simulator plugin (simulator-mujoco, simulator-bullet, ...)", false},
-      {"tasks", "collect.tasks", "comma-separated task or set names (all, fold1, fold2, door-group, ...)", true},
-      {"episodes", "collect.episodes", "demonstrations per task", false},
-      {"epsilon", "collect.epsilon", "probability of a random action per step", false},
-      {"width", "collect.width", "frame width", false},
-      {"height", "collect.height", "frame height", false},
-  };
+  job.flags = TaskSetFlags("collect", "demonstrations per task");
+  job.flags.push_back({"width", "collect.width", "frame width", false});
+  job.flags.push_back({"height", "collect.height", "frame height", false});
   return job;
 }
 

@@ -167,6 +167,15 @@ Status RunExpertsJob(JobContext& context) {
   return OkStatus();
 }
 
+std::vector<JobFlag> TaskSetFlags(const std::string& section, const std::string& episodes_help) {
+  return {
+      {"simulator", "simulator.plugin", "simulator plugin (simulator-mujoco, simulator-bullet, ...)", false},
+      {"tasks", section + ".tasks", "comma-separated task or set names (all, fold1, fold2, door-group, ...)", true},
+      {"episodes", section + ".episodes", episodes_help, false},
+      {"epsilon", section + ".epsilon", "probability of a random action per step", false},
+  };
+}
+
 Job ExpertsJob() {
   Job job;
   job.name = "experts";
@@ -174,12 +183,7 @@ Job ExpertsJob() {
   job.required_kinds = {"simulator"};
   job.run = RunExpertsJob;
   job.default_config = "experts.toml";
-  job.flags = {
-      {"simulator", "simulator.plugin", "simulator plugin (simulator-mujoco, simulator-bullet, ...)", false},
-      {"tasks", "experts.tasks", "comma-separated task or set names (all, fold1, fold2, door-group, ...)", true},
-      {"episodes", "experts.episodes", "episodes per task", false},
-      {"epsilon", "experts.epsilon", "probability of a random action per step", false},
-  };
+  job.flags = TaskSetFlags("experts", "episodes per task");
   return job;
 }
 
