@@ -24,11 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kSchema = R"schema(
-[tasks]
-type = "string[]"
-doc = "task names or task-set names (all, fold1, fold2, a group such as door-group)"
-default = ["all"]
-
 [episodes]
 type = "int"
 doc = "demonstrations (trials) per task"
@@ -133,11 +128,6 @@ doc = "deflate level of image datasets (0 none ... 9 smallest; 1 is much faster 
 default = 4
 min = 0
 max = 9
-
-[tasks_dir]
-type = "string"
-doc = "folder of task files (relative to the working directory); empty: the shipped configs/tasks"
-default = ""
 )schema";
 
 struct CollectSettings {
@@ -322,6 +312,6 @@ Job CollectJob() {
   return job;
 }
 
-std::string CollectSchema() { return kSchema; }
+std::string CollectSchema() { return TaskSetSchema() + kSchema; }
 
 }  // namespace demogen::core

@@ -20,11 +20,6 @@ namespace demogen::core {
 namespace {
 
 constexpr const char* kSchema = R"schema(
-[tasks]
-type = "string[]"
-doc = "task names or task-set names (all, fold1, fold2, a group such as door-group)"
-default = ["all"]
-
 [episodes]
 type = "int"
 doc = "seeded episodes per task"
@@ -49,11 +44,6 @@ min = 0
 type = "bool"
 doc = "end an episode at its first success (success at any step is the criterion either way)"
 default = true
-
-[tasks_dir]
-type = "string"
-doc = "folder of task files (relative to the working directory); empty: the shipped configs/tasks"
-default = ""
 )schema";
 
 }  // namespace
@@ -167,6 +157,20 @@ Status RunExpertsJob(JobContext& context) {
   return OkStatus();
 }
 
+std::string TaskSetSchema() {
+  return R"schema(
+[tasks]
+type = "string[]"
+doc = "task names or task-set names (all, fold1, fold2, a group such as door-group)"
+default = ["all"]
+
+[tasks_dir]
+type = "string"
+doc = "folder of task files (relative to the working directory); empty: the shipped configs/tasks"
+default = ""
+)schema";
+}
+
 std::vector<JobFlag> TaskSetFlags(const std::string& section, const std::string& episodes_help) {
   return {
       {"simulator", "simulator.plugin", "simulator plugin (simulator-mujoco, simulator-bullet, ...)", false},
@@ -187,6 +191,6 @@ Job ExpertsJob() {
   return job;
 }
 
-std::string ExpertsSchema() { return kSchema; }
+std::string ExpertsSchema() { return TaskSetSchema() + kSchema; }
 
 }  // namespace demogen::core

@@ -15,6 +15,9 @@ Expected<std::vector<const tasks::TaskDefinition*>> SelectTasks(const tasks::Tas
 /// The task suite a job section's `tasks_dir` names (empty: the shipped configs/tasks).
 Expected<tasks::TaskSuite> LoadSuite(const Config& section);
 
+/// The schema entries every task-set job's section has: `tasks` and `tasks_dir`.
+std::string TaskSetSchema();
+
 /// The flags every task-set job's verb has: --simulator, --tasks, --episodes, --epsilon,
 /// setting keys of the job's `section`.
 std::vector<JobFlag> TaskSetFlags(const std::string& section, const std::string& episodes_help);
