@@ -9,3 +9,8 @@ if(DEMOGEN_BUILD_BENCHMARKS AND TARGET demogen_mujoco_scene)
   add_executable(bench-simulators bench/bench_simulators.cc)
   target_link_libraries(bench-simulators PRIVATE demogen::core demogen::tasks demogen_mujoco_scene)
 endif()
+
+# generation-table: how many planned, generated demos of each task accomplish it
+add_executable(generation-table generation_table/generation_table.cc)
+target_link_libraries(generation-table PRIVATE demogen::core demogen::tasks)
+target_compile_definitions(generation-table PRIVATE DEMOGEN_PLUGIN_DIR="${DEMOGEN_PLUGIN_OUTPUT_DIR}")

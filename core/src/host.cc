@@ -80,6 +80,9 @@ class GuardedPromptExpander final : public PromptExpander {
  public:
   GuardedPromptExpander(std::shared_ptr<PromptExpander> inner, std::string name)
       : inner_(std::move(inner)), name_(std::move(name)) {}
+  Status Learn(const PlanningKnowledge& k) override {
+    return GuardedStatus(name_, "Learn", [&] { return inner_->Learn(k); });
+  }
   Expected<ExpandedPrompt> Expand(const std::string& i) override {
     return Guarded(name_, "Expand", [&] { return inner_->Expand(i); });
   }

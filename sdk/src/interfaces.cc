@@ -12,6 +12,7 @@ inline namespace v1 {
 
 Simulator::~Simulator() = default;
 PromptExpander::~PromptExpander() = default;
+Status PromptExpander::Learn(const PlanningKnowledge& /*knowledge*/) { return OkStatus(); }
 VideoGenerator::~VideoGenerator() = default;
 DynamicsLabeler::~DynamicsLabeler() = default;
 PolicyLearner::~PolicyLearner() = default;

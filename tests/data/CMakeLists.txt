@@ -20,3 +20,7 @@ if(NOT DEMOGEN_H5PY_PYTHON)
 endif()
 demogen_add_test(robomimic_layout_test SOURCES robomimic_layout_test.cc LINK demogen::data)
 target_compile_definitions(robomimic_layout_test PRIVATE DEMOGEN_PYTHON3="${DEMOGEN_H5PY_PYTHON}")
+
+# frames-only files of generated demos (FramesWriter / FramesReader)
+demogen_add_test(frames_file_test SOURCES frames_file_test.cc LINK demogen::data ${HDF5_C_LIBRARIES})
+target_include_directories(frames_file_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})

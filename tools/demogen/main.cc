@@ -19,6 +19,7 @@
 #include "demogen/core/config_file.h"
 #include "demogen/core/job.h"
 #include "demogen/core/jobs/builtin.h"
+#include "demogen/core/jobs/generate.h"
 #include "demogen/core/logging.h"
 #include "demogen/core/paths.h"
 #include "demogen/core/plugin_registry.h"
@@ -186,6 +187,36 @@ int Run(const std::string& file, const std::vector<std::string>& sets, const std
   return kOk;
 }
 
+// `text` as a TOML basic string: "open the \"red\" door"
+std::string TomlString(const std::string& text) {
+  std::string out = "\"";
+  for (unsigned char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20 || c == 0x7f) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+      out += escaped;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
+// "a,b" -> ["a", "b"]
+std::string TomlArray(const std::string& comma_list) {
+  std::string array = "[";
+  std::stringstream items(comma_list);
+  bool first = true;
+  for (std::string item; std::getline(items, item, ',');) {
+    array += (first ? "\"" : ", \"") + item + "\"";
+    first = false;
+  }
+  return array + "]";
+}
+
 // the flags of a job verb, kept alive while CLI11 parses into them
 struct VerbState {
   const core::Job* job = nullptr;
@@ -203,16 +234,10 @@ int RunVerb(const VerbState& v) {
     const core::JobFlag& f = v.job->flags[i];
     if (v.values[i].empty()) continue;
     std::string value = v.values[i];
-    if (f.list) {
-      // "a,b" -> ["a", "b"]
-      std::string array = "[";
-      std::stringstream items(value);
-      bool first = true;
-      for (std::string item; std::getline(items, item, ',');) {
-        array += (first ? "\"" : ", \"") + item + "\"";
-        first = false;
-      }
-      value = array + "]";
+    if (f.positional) {
+      value = TomlString(value);
+    } else if (f.list) {
+      value = TomlArray(value);
     }
     sets.push_back(f.key + "=" + value);
   }
@@ -230,7 +255,7 @@ void AddJobVerbs(CLI::App& app, std::vector<std::unique_ptr<VerbState>>* states,
     auto* verb = app.add_subcommand(job->name, job->doc);
     for (size_t i = 0; i < job->flags.size(); ++i) {
       const core::JobFlag& f = job->flags[i];
-      verb->add_option("--" + f.name, state->values[i], f.help + "  (sets " + f.key + ")");
+      verb->add_option(f.positional ? f.name : "--" + f.name, state->values[i], f.help + "  (sets " + f.key + ")");
     }
     verb->add_option("--config", state->base_config,
                      "Start from this run config instead of configs/" + job->default_config);
@@ -240,6 +265,67 @@ void AddJobVerbs(CLI::App& app, std::vector<std::unique_ptr<VerbState>>* states,
     verb->callback([raw, result] { *result = RunVerb(*raw); });
     states->push_back(std::move(state));
   }
+}
+
+// the arguments of `demogen expand` and `demogen plan`
+struct SentenceArgs {
+  std::string sentence;
+  std::string expander;
+  std::string examples;  // "a,b"
+  uint64_t seed = 0;
+  bool json = false;
+  std::string base_config;
+  std::vector<std::string> sets;
+};
+
+// expands (and with `plan`, plans) a sentence with the generate job's config; no run directory
+int ExpandOrPlan(const SentenceArgs& a, bool plan) {
+  std::string file = a.base_config.empty() ? (fs::path(core::ConfigsDir()) / "generate.toml").string() : a.base_config;
+  std::vector<std::string> sets = {"run.job=\"generate\""};
+  if (!a.expander.empty()) sets.push_back("prompt_expander.plugin=" + TomlString(a.expander));
+  if (!a.examples.empty()) sets.push_back("generate.examples=" + TomlArray(a.examples));
+  sets.insert(sets.end(), a.sets.begin(), a.sets.end());
+  core::PluginRegistry registry;
+  auto run = Resolve(file, sets, &registry, /*for_run=*/true);
+  if (!run.ok()) return ConfigExit(run.status());
+  core::InitLogging(run->log_level);
+  auto exit_code = [](const Status& s) {
+    return s.code() == demogen::StatusCode::kInvalidArgument ? kUsageError : kRuntimeError;
+  };
+  std::string out;
+  if (plan) {
+    auto preview = core::PlanSentence(*run, registry, a.sentence, a.seed);
+    core::FlushLogs();
+    if (!preview.ok()) return Fail(preview.status(), exit_code(preview.status()));
+    out = a.json ? core::PlanPreviewJson(*preview) + "\n" : core::PlanPreviewText(*preview);
+  } else {
+    auto expansion = core::ExpandSentence(*run, registry, a.sentence);
+    core::FlushLogs();
+    if (!expansion.ok()) return Fail(expansion.status(), exit_code(expansion.status()));
+    out = a.json ? core::ExpansionJson(*expansion) + "\n" : core::ExpansionText(*expansion);
+  }
+  std::fputs(out.c_str(), stdout);
+  return kOk;
+}
+
+void AddSentenceVerbs(CLI::App& app, SentenceArgs* args, int* result) {
+  auto common = [args](CLI::App* verb) {
+    verb->add_option("sentence", args->sentence, "The task sentence, e.g. \"open the door\"")->required();
+    verb->add_option("--expander", args->expander, "Prompt expander plugin (sets prompt_expander.plugin)");
+    verb->add_flag("--json", args->json, "Print JSON");
+    verb->add_option("--config", args->base_config, "Start from this run config instead of configs/generate.toml");
+    verb->add_option("--set", args->sets, "Override a value: dotted.key=value (repeatable)");
+  };
+  auto* expand = app.add_subcommand("expand", "Expand a task sentence: emphasised text, objects, actions, context, task");
+  common(expand);
+  expand->callback([args, result] { *result = ExpandOrPlan(*args, /*plan=*/false); });
+  auto* plan = app.add_subcommand("plan", "Plan the motion for a task sentence in one seeded scene of the matched task");
+  common(plan);
+  plan->add_option("--examples", args->examples,
+                   "Few-shot examples: other-fold (default), own-fold, or comma-separated task/set names "
+                   "(sets generate.examples)");
+  plan->add_option("--seed", args->seed, "Episode seed of the scene (demo i of generate uses generate.first_seed + i + engine.seed)");
+  plan->callback([args, result] { *result = ExpandOrPlan(*args, /*plan=*/true); });
 }
 
 }  // namespace
@@ -299,6 +385,10 @@ int main(int argc, char** argv) {
   // one verb per job, each a shortcut for a config
   std::vector<std::unique_ptr<VerbState>> verb_states;
   AddJobVerbs(app, &verb_states, &result);
+
+  // previews of the generate job's first stages, without a run directory
+  SentenceArgs sentence_args;
+  AddSentenceVerbs(app, &sentence_args, &result);
 
   try {
     app.parse(argc, argv);

@@ -17,72 +17,11 @@ using internal::H5Id;
 using internal::Hdf5Error;
 using internal::QuietHdf5;
 
-namespace {
-
-// the index of "demo_<n>", or nullopt for any other name
-std::optional<int64_t> DemoIndex(std::string_view name) {
-  if (!name.starts_with(kDemoPrefix)) return std::nullopt;
-  std::string_view digits = name.substr(kDemoPrefix.size());
-  if (digits.empty()) return std::nullopt;
-  int64_t value = 0;
-  auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-  if (ec != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
-  return value;
-}
-
-// names of the links in a group, in HDF5's (alphabetical) order; *listed says whether HDF5
-// could iterate the group at all (a damaged group is not an empty one)
-std::vector<std::string> LinkNames(hid_t group, bool* listed = nullptr) {
-  std::vector<std::string> names;
-  herr_t result = H5Literate(
-      group, H5_INDEX_NAME, H5_ITER_INC, nullptr,
-      [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-        return 0;
-      },
-      &names);
-  H5Eclear2(H5E_DEFAULT);
-  if (listed != nullptr) *listed = result >= 0;
-  return names;
-}
-
-// the attributes of an object that hold strings
-std::map<std::string, std::string> StringAttrs(hid_t obj) {
-  std::vector<std::string> names;
-  H5Aiterate2(
-      obj, H5_INDEX_NAME, H5_ITER_INC, nullptr,
-      [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
-        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-        return 0;
-      },
-      &names);
-  H5Eclear2(H5E_DEFAULT);
-  std::map<std::string, std::string> out;
-  for (const auto& n : names) {
-    if (auto v = internal::ReadStringAttr(obj, n)) out[n] = *v;
-  }
-  return out;
-}
-
-bool IsDataset(hid_t loc, const std::string& name) {
-  H5O_info_t info;
-  if (H5Oget_info_by_name2(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
-    H5Eclear2(H5E_DEFAULT);
-    return false;
-  }
-  return info.type == H5O_TYPE_DATASET;
-}
-
-bool IsGroup(hid_t loc, const std::string& name) {
-  H5O_info_t info;
-  if (H5Oget_info_by_name2(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
-    H5Eclear2(H5E_DEFAULT);
-    return false;
-  }
-  return info.type == H5O_TYPE_GROUP;
-}
-
-}  // namespace
+using internal::DemoIndex;
+using internal::IsDataset;
+using internal::IsGroup;
+using internal::LinkNames;
+using internal::StringAttrs;
 
 struct DatasetReader::Impl {
   std::filesystem::path path;

@@ -24,18 +24,11 @@ namespace demogen::core::data {
 using internal::H5Id;
 using internal::Hdf5Error;
 using internal::QuietHdf5;
+using internal::CreateGroup;
+using internal::SyncPath;
+using internal::UtcTimestamp;
 
 namespace {
-
-// "2026-12-12T05:42:36Z"
-std::string UtcTimestamp() {
-  std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buffer;
-}
 
 // checks robomimic's env_args shape: {"env_name": str, "type": int, "env_kwargs": {...}}
 Status CheckEnvArgs(const std::string& text) {
@@ -53,18 +46,6 @@ Status CheckEnvArgs(const std::string& text) {
   if (!j.contains("env_kwargs") || !j["env_kwargs"].is_object()) {
     return InvalidArgumentError("env_args lacks the object 'env_kwargs': " + text);
   }
-  return OkStatus();
-}
-
-// makes sure a file's contents reach the disk before it is renamed into place
-// flushes a file or directory to disk; the commit is only as durable as this
-Status SyncPath(const std::filesystem::path& path) {
-  int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) return DataLossError("cannot open " + path.string() + " to sync it: " + std::strerror(errno));
-  int synced = ::fsync(fd);
-  int error = errno;
-  ::close(fd);
-  if (synced != 0) return DataLossError("cannot sync " + path.string() + " to disk: " + std::strerror(error));
   return OkStatus();
 }
 
@@ -125,10 +106,6 @@ Status WriteStringList(hid_t group, const std::string& name, const std::vector<s
     return Hdf5Error(StatusCode::kInternal, "cannot write '" + name + "'");
   }
   return OkStatus();
-}
-
-H5Id CreateGroup(hid_t loc, const std::string& name) {
-  return H5Id(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
 }
 
 // names of root attributes the writer owns

@@ -1,7 +1,15 @@
 // HDF5 helpers: identifiers, error capture, scalar attributes.
 #include "hdf5_util.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
 #include <cstring>
+#include <ctime>
+
+#include "demogen/core/data/dataset_layout.h"
 
 namespace demogen::core::data::internal {
 
@@ -205,6 +213,88 @@ std::optional<std::vector<hsize_t>> Dims(hid_t dataset) {
   std::vector<hsize_t> dims(static_cast<size_t>(rank));
   if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
   return dims;
+}
+
+std::optional<int64_t> DemoIndex(std::string_view name) {
+  if (!name.starts_with(kDemoPrefix)) return std::nullopt;
+  std::string_view digits = name.substr(kDemoPrefix.size());
+  if (digits.empty()) return std::nullopt;
+  int64_t value = 0;
+  auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (ec != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
+  return value;
+}
+
+std::vector<std::string> LinkNames(hid_t group, bool* listed) {
+  std::vector<std::string> names;
+  herr_t result = H5Literate(
+      group, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+      [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+      },
+      &names);
+  H5Eclear2(H5E_DEFAULT);
+  if (listed != nullptr) *listed = result >= 0;
+  return names;
+}
+
+std::map<std::string, std::string> StringAttrs(hid_t obj) {
+  std::vector<std::string> names;
+  H5Aiterate2(
+      obj, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+      [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+      },
+      &names);
+  H5Eclear2(H5E_DEFAULT);
+  std::map<std::string, std::string> out;
+  for (const auto& n : names) {
+    if (auto v = ReadStringAttr(obj, n)) out[n] = *v;
+  }
+  return out;
+}
+
+bool IsDataset(hid_t loc, const std::string& name) {
+  H5O_info_t info;
+  if (H5Oget_info_by_name2(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  return info.type == H5O_TYPE_DATASET;
+}
+
+bool IsGroup(hid_t loc, const std::string& name) {
+  H5O_info_t info;
+  if (H5Oget_info_by_name2(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  return info.type == H5O_TYPE_GROUP;
+}
+
+H5Id CreateGroup(hid_t loc, const std::string& name) {
+  return H5Id(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+}
+
+Status SyncPath(const std::filesystem::path& path) {
+  int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) return DataLossError("cannot open " + path.string() + " to sync it: " + std::strerror(errno));
+  int synced = ::fsync(fd);
+  int error = errno;
+  ::close(fd);
+  if (synced != 0) return DataLossError("cannot sync " + path.string() + " to disk: " + std::strerror(error));
+  return OkStatus();
+}
+
+std::string UtcTimestamp() {
+  std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
 }
 
 }  // namespace demogen::core::data::internal

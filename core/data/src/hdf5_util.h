@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -86,5 +88,28 @@ std::optional<double> ReadDoubleAttr(hid_t obj, std::string_view name);
 
 /// Dimensions of a dataset (empty for a scalar); nullopt on failure.
 std::optional<std::vector<hsize_t>> Dims(hid_t dataset);
+
+/// True when `name` in `loc` is a dataset / a group.
+bool IsDataset(hid_t loc, const std::string& name);
+bool IsGroup(hid_t loc, const std::string& name);
+
+/// Creates group `name` in `loc` (invalid on failure).
+H5Id CreateGroup(hid_t loc, const std::string& name);
+
+/// Names of the links in a group, in HDF5's (alphabetical) order; *listed says whether HDF5
+/// could iterate the group at all (a damaged group is not an empty one).
+std::vector<std::string> LinkNames(hid_t group, bool* listed = nullptr);
+
+/// The string attributes of an object, by name.
+std::map<std::string, std::string> StringAttrs(hid_t obj);
+
+/// The index of "demo_<n>", or nullopt for any other name.
+std::optional<int64_t> DemoIndex(std::string_view name);
+
+/// Flushes a file or folder to disk (a commit by rename is only as durable as this).
+Status SyncPath(const std::filesystem::path& path);
+
+/// The current UTC time, "2026-12-12T05:42:36Z".
+std::string UtcTimestamp();
 
 }  // namespace demogen::core::data::internal

@@ -6,6 +6,7 @@
 #include "demogen/core/job.h"
 #include "collect_job.h"
 #include "experts_job.h"
+#include "generate_job.h"
 
 namespace demogen::core {
 
@@ -14,6 +15,7 @@ void RegisterBuiltinJobs() {
   std::call_once(once, [] {
     RegisterJob(ExpertsJob(), ExpertsSchema());
     RegisterJob(CollectJob(), CollectSchema());
+    RegisterJob(GenerateJob(), GenerateSchema());
   });
 }
 

@@ -16,6 +16,7 @@
 #include "demogen/core/tasks/expert.h"
 #include "demogen/core/tasks/task_env.h"
 #include "demogen/simulator.h"
+#include "camera_settings.h"
 #include "experts_job.h"
 
 namespace demogen::core {
@@ -72,56 +73,6 @@ type = "string"
 doc = "camera name: the dataset key is obs/<camera>_image"
 default = "agentview"
 
-[width]
-type = "int"
-doc = "frame width in pixels (the paper uses 512)"
-default = 128
-min = 16
-max = 512
-
-[height]
-type = "int"
-doc = "frame height in pixels (the paper uses 512)"
-default = 128
-min = 16
-max = 512
-
-[azimuth]
-type = "float"
-doc = "free camera azimuth in degrees"
-default = 145.0
-
-[elevation]
-type = "float"
-doc = "free camera elevation in degrees"
-default = -25.0
-min = -90.0
-max = 90.0
-
-[distance]
-type = "float"
-doc = "free camera distance from lookat in metres"
-default = 1.5
-min = 0.1
-max = 10.0
-
-[lookat]
-type = "float[]"
-doc = "point the free camera looks at (x, y, z)"
-default = [0.0, 0.65, 0.1]
-
-[fovy]
-type = "float"
-doc = "vertical field of view in degrees"
-default = 45.0
-min = 5.0
-max = 150.0
-
-[high_quality]
-type = "bool"
-doc = "shadows and multisampling (slow on CPU)"
-default = false
-
 [compression_level]
 type = "int"
 doc = "deflate level of image datasets (0 none ... 9 smallest; 1 is much faster than 4 at 512x512)"
@@ -153,16 +104,7 @@ Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
   c.images = *s.GetBool("images");
   c.videos = *s.GetBool("videos");
   c.camera_name = *s.GetString("camera");
-  c.camera.width = static_cast<int>(*s.GetInt("width"));
-  c.camera.height = static_cast<int>(*s.GetInt("height"));
-  c.camera.azimuth = *s.GetDouble("azimuth");
-  c.camera.elevation = *s.GetDouble("elevation");
-  c.camera.distance = *s.GetDouble("distance");
-  c.camera.fovy = *s.GetDouble("fovy");
-  c.camera.high_quality = *s.GetBool("high_quality");
-  auto lookat = *s.GetDoubleArray("lookat");
-  if (lookat.size() != 3) return InvalidArgumentError("collect.lookat: expected 3 numbers (x, y, z)");
-  c.camera.lookat = {lookat[0], lookat[1], lookat[2]};
+  DEMOGEN_ASSIGN_OR_RETURN(c.camera, ReadCamera(s, "collect"));
   c.compression_level = static_cast<int>(*s.GetInt("compression_level"));
   if (c.videos && !c.images) return InvalidArgumentError("collect.videos needs collect.images = true");
   return c;
@@ -312,6 +254,6 @@ Job CollectJob() {
   return job;
 }
 
-std::string CollectSchema() { return TaskSetSchema() + kSchema; }
+std::string CollectSchema() { return TaskSetSchema() + kSchema + CameraSchema(); }
 
 }  // namespace demogen::core

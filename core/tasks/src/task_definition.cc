@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "demogen/core/text.h"
+#include "demogen/plan.h"
 
 namespace demogen::core::tasks {
 namespace fs = std::filesystem;
@@ -626,6 +627,46 @@ void ReadExpert(Reader& r, const toml::table& t, TaskDefinition* task) {
   }
 }
 
+// [plan]: the demonstration written in the plan vocabulary of demogen/plan.h
+void ReadPlan(Reader& r, const toml::table& t, TaskDefinition* task) {
+  const std::string path = "plan";
+  r.CheckKeys(t, path, {"rationale", "steps"});
+  task->plan.task = task->info.name;
+  task->plan.rationale = r.String(t, "rationale", path, "");
+  const toml::node* steps = t.get("steps");
+  const toml::array* a = steps ? steps->as_array() : nullptr;
+  if (a == nullptr || a->empty()) {
+    r.Fail(Child(path, "steps"), "missing; add [[plan.steps]] tables with primitive, entity, offset, gripper");
+    return;
+  }
+  for (size_t i = 0; i < a->size(); ++i) {
+    std::string p = Child(path, "steps") + "[" + std::to_string(i) + "]";
+    const toml::table* st = (*a)[i].as_table();
+    if (st == nullptr) {
+      r.Fail(p, "expected a table");
+      continue;
+    }
+    r.CheckKeys(*st, p, {"primitive", "entity", "offset", "gripper", "gain", "tolerance", "max_steps", "purpose"});
+    PlanStep step;
+    step.primitive = r.String(*st, "primitive", p, std::nullopt);
+    if (FindPlanPrimitive(step.primitive) == nullptr) {
+      r.Fail(Child(p, "primitive"), "unknown primitive '" + step.primitive + "' (allowed: " + PlanPrimitiveNames() + ")");
+    }
+    step.entity = r.String(*st, "entity", p, "");
+    step.offset = r.Vector(*st, "offset", p, Vec3{0, 0, 0});
+    step.gripper = *r.Number(*st, "gripper", p, step.gripper);
+    step.gain = *r.Number(*st, "gain", p, step.gain);
+    step.tolerance = *r.Number(*st, "tolerance", p, step.tolerance);
+    step.max_steps = static_cast<int>(*r.Number(*st, "max_steps", p, step.max_steps));
+    step.purpose = r.String(*st, "purpose", p, "");
+    if (step.gripper < -1 || step.gripper > 1) r.Fail(Child(p, "gripper"), "must lie in [-1, 1]");
+    if (!(step.gain > 0)) r.Fail(Child(p, "gain"), "must be positive");
+    if (step.tolerance < 0) r.Fail(Child(p, "tolerance"), "must not be negative");
+    if (step.max_steps < 1) r.Fail(Child(p, "max_steps"), "must be at least 1");
+    task->plan.steps.push_back(std::move(step));
+  }
+}
+
 // cross-references: parents, sites, bodies named by placements and observations
 void CheckReferences(Reader& r, TaskDefinition* task) {
   std::vector<std::string> bodies;
@@ -725,7 +766,7 @@ Expected<TaskDefinition> ReadTask(const MergedDocument& doc) {
   TaskDefinition task;
   task.source_file = doc.file;
   r.CheckKeys(t, "", {"name", "group", "instruction", "horizon", "physics", "gripper", "bodies", "sites", "random",
-                      "reject_if", "placement", "goal", "observation", "success", "expert"});
+                      "reject_if", "placement", "goal", "observation", "success", "expert", "plan"});
   task.info.name = r.String(t, "name", "", std::nullopt);
   task.info.group = r.String(t, "group", "", std::nullopt);
   task.info.instruction = r.String(t, "instruction", "", std::nullopt);
@@ -803,6 +844,7 @@ Expected<TaskDefinition> ReadTask(const MergedDocument& doc) {
   } else {
     r.Fail("expert", "missing; add [expert] with [[expert.phases]]");
   }
+  if (const toml::table* pl = SubTable(r, t, "plan", "")) ReadPlan(r, *pl, &task);
   if (r.errors().empty()) CheckReferences(r, &task);
 
   if (!r.errors().empty()) {

@@ -15,7 +15,32 @@ Quat Multiply(const Quat& a, const Quat& b) {
           a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
 }
 
+// the task state of a readout, the observation site given by its index in Readout::sites
+TaskState StateOf(const Readout& readout, size_t obs_site, const Vec3& goal) {
+  TaskState state;
+  state.hand = readout.hand;
+  state.obj = readout.sites[obs_site];
+  for (size_t i = 0; i < 3; ++i) state.tcp[i] = 0.5 * (readout.right_tip[i] + readout.left_tip[i]);
+  state.goal = goal;
+  return state;
+}
+
 }  // namespace
+
+Expected<TaskState> TaskStateOf(const TaskDefinition& task, const Readout& readout, const Vec3& goal) {
+  const Scene& scene = task.scene;
+  if (readout.sites.size() != scene.sites.size() || readout.bodies.size() != scene.bodies.size()) {
+    return InternalError("simulator readout has " + std::to_string(readout.sites.size()) + " sites and " +
+                         std::to_string(readout.bodies.size()) + " bodies; the scene of '" + task.info.name +
+                         "' has " + std::to_string(scene.sites.size()) + " and " +
+                         std::to_string(scene.bodies.size()));
+  }
+  for (size_t i = 0; i < scene.sites.size(); ++i) {
+    if (scene.sites[i].name == task.observation.site) return StateOf(readout, i, goal);
+  }
+  return InvalidArgumentError(task.source_file + ": observation.site '" + task.observation.site +
+                              "' is not a site of the scene");
+}
 
 double GripperOpenness(const Vec3& right_tip, const Vec3& left_tip) {
   double dx = right_tip[0] - left_tip[0], dy = right_tip[1] - left_tip[1], dz = right_tip[2] - left_tip[2];
@@ -71,12 +96,7 @@ Expected<std::vector<double>> TaskEnv::Frame(const Readout& readout, TaskState* 
     Quat out = o.xyzw ? Quat{q[1], q[2], q[3], q[0]} : q;
     for (size_t i = 0; i < 4; ++i) f[ObservationLayout::kQuat + i] = out[i];
   }
-  if (state != nullptr) {
-    state->hand = readout.hand;
-    state->obj = obj;
-    for (size_t i = 0; i < 3; ++i) state->tcp[i] = 0.5 * (readout.right_tip[i] + readout.left_tip[i]);
-    state->goal = setup_.goal;
-  }
+  if (state != nullptr) *state = StateOf(readout, static_cast<size_t>(obs_site_), setup_.goal);
   return f;
 }
 

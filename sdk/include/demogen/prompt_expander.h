@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "demogen/export.h"
 #include "demogen/scene.h"
@@ -13,15 +14,45 @@
 namespace demogen {
 inline namespace v1 {
 
+/// A task the expander may recognise in a sentence: its name and words only.
+struct KnownTask {
+  std::string name;         // "door-open"
+  std::string group;        // "door"
+  std::string instruction;  // "open the door"
+};
+
+/// A few-shot example: a task the planner may learn from, with the plan that demonstrates it
+/// (the scripted expert written in the plan vocabulary of demogen/plan.h) and the scene it was
+/// written for (one episode's layout applied, see ApplyLayout in demogen/kinematics.h).
+struct PlanExample {
+  KnownTask task;
+  Scene scene;
+  MotionPlan plan;
+};
+
+/// What the host lets an expander know before it expands and plans.
+///   - `tasks`: every task of the suite, by name and words (the vocabulary a sentence is
+///     matched against; no plan, expert or success predicate).
+///   - `examples`: the few-shot tasks only. A task the host evaluates zero-shot is never among
+///     them, so a planner cannot copy its demonstration.
+struct PlanningKnowledge {
+  std::vector<KnownTask> tasks;
+  std::vector<PlanExample> examples;
+};
+
 /// Expands a task sentence into emphasised keywords and plans the gripper's motion.
 class DEMOGEN_API PromptExpander {
  public:
   static constexpr std::string_view kKind = "prompt_expander";
-  static constexpr uint32_t kApiVersion = 1;
+  static constexpr uint32_t kApiVersion = 2;
 
   PromptExpander(const PromptExpander&) = delete;
   PromptExpander& operator=(const PromptExpander&) = delete;
   virtual ~PromptExpander();
+
+  /// Takes the host's knowledge; called before Expand and Plan, again whenever it changes (a
+  /// new fold). The default keeps nothing, for expanders that know their vocabulary already.
+  virtual Status Learn(const PlanningKnowledge& knowledge);
 
   /// Extracts key objects, actions and context of `instruction`. InvalidArgument when the
   /// sentence names nothing the expander knows.

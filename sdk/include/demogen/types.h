@@ -88,6 +88,7 @@ struct ExpandedPrompt {
   std::vector<std::string> objects;   // key objects ("door")
   std::vector<std::string> actions;   // key actions ("close", "lock")
   std::vector<std::string> context;   // context words ("wall", "topdown")
+  std::string task;                   // the known task the sentence was matched to ("" = none)
 };
 
 /// One primitive of a motion plan for the gripper. The target of a step is a point of a
@@ -100,6 +101,7 @@ struct PlanStep {
   double gain = 10;       // action = gain * (target - hand), clipped to [-1, 1]
   double tolerance = 0.02;  // the step ends when the hand is this close to the target
   int max_steps = 100;      // or after this many control steps
+  std::string purpose;      // why the step is there ("clear the wall"); executors ignore it
 };
 
 /// A motion plan: what a vision-language model would script for the arm.

@@ -50,6 +50,9 @@ struct JobFlag {
   std::string key;    // "experts.episodes"
   std::string help;
   bool list = false;  // "a,b" becomes ["a", "b"]
+  /// An argument without a flag name, taken in order (`demogen generate "open the door"`);
+  /// its value is always a string, set verbatim (quotes and commas included).
+  bool positional = false;
 };
 
 /// A job: its section name (also the value of run.job), what it needs, and how it runs.

@@ -23,6 +23,11 @@ inline constexpr std::string_view kNextObsGroup = "next_obs";
 inline constexpr std::string_view kStateKey = "state";      // obs/state, next_obs/state
 inline constexpr std::string_view kImageSuffix = "_image";  // obs/<camera>_image
 
+/// A frames file (FramesWriter): data/demo_N/{frames, pose_frames, sampled_frames}, no actions.
+inline constexpr std::string_view kFrames = "frames";
+inline constexpr std::string_view kPoseFrames = "pose_frames";
+inline constexpr std::string_view kSampledFrames = "sampled_frames";
+
 /// Attribute names.
 inline constexpr std::string_view kAttrTotal = "total";
 inline constexpr std::string_view kAttrEnvArgs = "env_args";
@@ -37,6 +42,9 @@ inline constexpr std::string_view kAttrSuccess = "success";
 inline constexpr std::string_view kAttrDemogenVersion = "demogen_version";
 inline constexpr std::string_view kAttrCreated = "created";
 inline constexpr std::string_view kAttrComplete = "complete";
+inline constexpr std::string_view kAttrContent = "content";        // root of a frames file: "frames"
+inline constexpr std::string_view kAttrNumFrames = "num_frames";   // a frames file's demo
+inline constexpr std::string_view kContentFrames = "frames";
 
 /// robomimic's EnvType values (robomimic/envs/env_base.py).
 inline constexpr int kEnvTypeRobosuite = 1;

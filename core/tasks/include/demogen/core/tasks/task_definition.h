@@ -102,6 +102,9 @@ class TaskDefinition {
   ObservationSpec observation;
   SuccessSpec success;
   ExpertSpec expert;
+  /// [plan]: the demonstration in the plan vocabulary of demogen/plan.h (what a planner may
+  /// learn from when this task is a few-shot example). Empty when the file has none.
+  MotionPlan plan;
 
   /// The Scene a simulator builds (the file's scene with its name set to the task's).
   Scene BuildScene() const;

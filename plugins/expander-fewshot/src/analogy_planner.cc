@@ -1,0 +1,457 @@
+// expander-fewshot: example selection, entity mapping, frame adaptation, wall rules, checks.
+#include "analogy_planner.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "demogen/kinematics.h"
+#include "demogen/plan.h"
+
+namespace demogen::expander_fewshot {
+namespace {
+
+constexpr double kParallel = 0.9;   // |cos| above which two motion directions count as the same axis
+constexpr double kOtherAxisPenalty = 4;  // an example moving its object along another axis approaches it otherwise
+constexpr int kSegmentSamples = 50;  // points checked along a straight hand path
+constexpr const char* kWall = "wall";
+constexpr int kWaypointSteps = 150;  // control steps allowed to reach an added waypoint  // the body or geom a scene names its obstacle wall
+
+std::string Format(const Vec3& v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << "(" << v[0] << ", " << v[1] << ", " << v[2] << ")";
+  return s.str();
+}
+
+/// How an entity moves in its scene.
+struct Articulation {
+  enum class Kind { kStatic, kJoint, kFree } kind = Kind::kStatic;
+  int body = -1;               // the articulated or free body
+  const Joint* joint = nullptr;
+};
+
+/// Forward kinematics of one scene and the entity queries the rules need.
+class SceneView {
+ public:
+  explicit SceneView(const Scene& scene) : scene_(&scene), world_(WorldPoses(scene)) {}
+
+  bool Has(const std::string& entity) const { return FindSite(*scene_, entity) >= 0 || FindBody(*scene_, entity) >= 0; }
+
+  /// Body index the entity is attached to (-1 = world).
+  int BodyOf(const std::string& entity) const {
+    int s = FindSite(*scene_, entity);
+    if (s >= 0) return FindBody(*scene_, scene_->sites[static_cast<size_t>(s)].body);
+    return FindBody(*scene_, entity);
+  }
+
+  /// World position of a site or body origin; "" is the world origin.
+  Vec3 Position(const std::string& entity) const {
+    int s = FindSite(*scene_, entity);
+    if (s >= 0) {
+      const Site& site = scene_->sites[static_cast<size_t>(s)];
+      int b = FindBody(*scene_, site.body);
+      return b >= 0 ? Transform(world_[static_cast<size_t>(b)], site.pos) : site.pos;
+    }
+    int b = FindBody(*scene_, entity);
+    return b >= 0 ? world_[static_cast<size_t>(b)].pos : Vec3{0, 0, 0};
+  }
+
+  /// The first body from the entity up its parents that moves, and how.
+  Articulation ArticulationOf(const std::string& entity) const {
+    Articulation a;
+    for (int b = BodyOf(entity); b >= 0; b = FindBody(*scene_, scene_->bodies[static_cast<size_t>(b)].parent)) {
+      const Body& body = scene_->bodies[static_cast<size_t>(b)];
+      if (body.joints.empty()) continue;
+      a.body = b;
+      bool single = body.joints.size() == 1 && body.joints[0].type != JointType::kFree;
+      a.kind = single ? Articulation::Kind::kJoint : Articulation::Kind::kFree;
+      if (single) a.joint = &body.joints[0];
+      return a;
+    }
+    return a;
+  }
+
+  /// The world direction in which the articulation moves the entity (unit; zero if none).
+  Vec3 MotionDirection(const std::string& entity) const {
+    Articulation a = ArticulationOf(entity);
+    if (a.kind != Articulation::Kind::kJoint) return {0, 0, 0};
+    const Pose& f = world_[static_cast<size_t>(a.body)];
+    Vec3 axis = Normalized(Rotate(f.quat, a.joint->axis));
+    if (a.joint->type == JointType::kSlide) return axis;
+    Vec3 anchor = Transform(f, a.joint->anchor);
+    return Normalized(Cross(axis, Sub(Position(entity), anchor)));
+  }
+
+  const Pose& BodyPose(int body) const { return world_[static_cast<size_t>(body)]; }
+  const Scene& scene() const { return *scene_; }
+
+  /// World boxes of the obstacle wall: the box geoms of a body named "wall" and box geoms so named.
+  std::vector<std::pair<Vec3, Vec3>> Walls() const {
+    std::vector<std::pair<Vec3, Vec3>> boxes;
+    for (size_t i = 0; i < scene_->bodies.size(); ++i) {
+      const Body& b = scene_->bodies[i];
+      bool wall_body = b.name == kWall;
+      for (const Geom& g : b.geoms) {
+        if (!g.collide || g.type != GeomType::kBox) continue;
+        if (!wall_body && g.name != kWall) continue;
+        Pose gp = Compose(world_[i], g.pose);
+        Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
+        for (int corner = 0; corner < 8; ++corner) {
+          Vec3 local{(corner & 1 ? 1 : -1) * g.size[0], (corner & 2 ? 1 : -1) * g.size[1], (corner & 4 ? 1 : -1) * g.size[2]};
+          Vec3 w = Transform(gp, local);
+          for (size_t k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], w[k]);
+            hi[k] = std::max(hi[k], w[k]);
+          }
+        }
+        boxes.emplace_back(lo, hi);
+      }
+    }
+    return boxes;
+  }
+
+ private:
+  const Scene* scene_;
+  std::vector<Pose> world_;
+};
+
+/// The words of a task, from the vocabulary or read from its instruction.
+TaskWords WordsOf(const KnownTask& task, const Lexicon& lexicon) {
+  if (const TaskWords* tw = lexicon.Find(task.name)) return *tw;
+  Reading r = lexicon.Read(task.instruction);
+  TaskWords tw;
+  tw.task = task;
+  tw.action = r.actions.empty() ? "" : r.actions[0];
+  tw.object = r.objects.empty() ? "" : r.objects[0];
+  tw.objects.insert(r.objects.begin(), r.objects.end());
+  tw.context.insert(r.context.begin(), r.context.end());
+  return tw;
+}
+
+/// `name` with its last occurrence of `from` (any case) replaced by `to` in the same case.
+std::string SwapWord(const std::string& name, const std::string& from, const std::string& to) {
+  std::string lower = name;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  size_t at = lower.rfind(from);
+  if (from.empty() || at == std::string::npos) return name;
+  std::string repl = to;
+  if (std::isupper(static_cast<unsigned char>(name[at]))) repl[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(repl[0])));
+  return name.substr(0, at) + repl + name.substr(at + from.size());
+}
+
+/// The rotation that turns an example's frame at an entity into the new scene's frame.
+struct FrameMap {
+  Quat from{1, 0, 0, 0};  // example frame -> world
+  Quat to{1, 0, 0, 0};    // new frame -> world
+  bool mirror = false;    // mirror along the new motion direction
+  Vec3 motion{0, 0, 0};
+  Vec3 Apply(const Vec3& offset) const {
+    Vec3 o = Rotate(to, Rotate(Conjugate(from), offset));
+    if (mirror) o = Sub(o, Scale(motion, 2 * Dot(o, motion)));
+    return o;
+  }
+};
+
+/// The yaw frame of a free object: x along its goal direction in the table plane.
+Quat GoalFrame(const SceneView& v, const std::string& object) {
+  if (FindSite(v.scene(), "goal") < 0) return {1, 0, 0, 0};
+  Vec3 d = Sub(v.Position("goal"), v.Position(object));
+  if (std::hypot(d[0], d[1]) < 1e-6) return {1, 0, 0, 0};
+  return AxisAngle({0, 0, 1}, std::atan2(d[1], d[0]));
+}
+
+/// One example, adapted or refused.
+struct Candidate {
+  const PlanExample* example = nullptr;
+  double score = 0;
+  std::string refusal;  // non-empty: why it does not apply
+  std::vector<std::string> notes;
+  MotionPlan plan;
+};
+
+struct Target {
+  std::string action;
+  std::string object;
+  std::vector<std::string> context;
+};
+
+double ContextScore(const std::vector<std::string>& target, const std::set<std::string>& example, const Lexicon& lex,
+                    std::vector<std::string>* notes) {
+  double score = 0;
+  std::set<std::string> used;
+  for (const std::string& t : target) {
+    for (const std::string& e : example) {
+      if (t != e && !used.count(t) && !used.count(e) && lex.AreAntonyms(t, e) &&
+          std::find(target.begin(), target.end(), e) == target.end() && !example.count(t)) {
+        score -= 3;
+        used.insert(t);
+        used.insert(e);
+        notes->push_back("'" + t + "' is the opposite of the example's '" + e + "'");
+      }
+    }
+  }
+  for (const std::string& t : target) {
+    if (used.count(t)) continue;
+    score += example.count(t) ? 1 : -1;
+  }
+  for (const std::string& e : example) {
+    if (!used.count(e) && std::find(target.begin(), target.end(), e) == target.end()) score -= 1;
+  }
+  return score;
+}
+
+bool IsContact(const PlanStep& s) { return s.primitive == "push" || s.primitive == "pull" || s.primitive == "slide"; }
+
+/// Adds clearance waypoints where a straight hand path would cross a wall of the new scene.
+std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const SceneView& v, const PlannerSettings& s,
+                                 std::vector<std::string>* notes) {
+  auto walls = v.Walls();
+  if (walls.empty()) return steps;
+  const Gripper& g = v.scene().gripper;
+  double below = g.tip_offset + g.pad_half[2];            // the fingers reach this far below the hand
+  double side_x = g.pad_half[0] + s.wall_margin;
+  double side_y = 0;  // the fingers' half spread across the hand, for the step's gripper value
+  auto inside = [&](const Vec3& q, const Vec3& lo, const Vec3& hi) {
+    return q[0] > lo[0] - side_x && q[0] < hi[0] + side_x && q[1] > lo[1] - side_y && q[1] < hi[1] + side_y &&
+           q[2] - below < hi[2] + s.wall_margin;
+  };
+  std::vector<PlanStep> out;
+  Vec3 prev = g.init_pos;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    PlanStep step = steps[i];
+    const PlanPrimitive* p = FindPlanPrimitive(step.primitive);
+    bool hold = p != nullptr && p->motion == PlanMotion::kHold;
+    // the fingers open as wide as this step or the next one (which starts where this ends) sets them
+    double grip = std::min(step.gripper, i + 1 < steps.size() ? steps[i + 1].gripper : step.gripper);
+    side_y = g.finger_open - (std::clamp(grip, -1.0, 1.0) + 1) / 2 * g.right_range + g.pad_half[1] + s.wall_margin;
+    Vec3 target = hold ? prev : Add(v.Position(step.entity), step.offset);
+    // a target in the wall's way: shorten its horizontal standoff from the entity until it fits
+    for (const auto& [lo, hi] : walls) {
+      if (hold || !inside(target, lo, hi)) continue;
+      Vec3 horizontal{step.offset[0], step.offset[1], 0};
+      for (double f = 1; f >= 0 && inside(target, lo, hi); f -= 0.05) {
+        step.offset = {horizontal[0] * f, horizontal[1] * f, step.offset[2]};
+        target = Add(v.Position(step.entity), step.offset);
+      }
+      notes->push_back("shortened the standoff of '" + step.purpose + "' to " + Format(step.offset) + " to fit beside the wall");
+    }
+    for (const auto& [lo, hi] : walls) {
+      // only a path from one side of the wall to the other crosses it
+      double mid_y = (lo[1] + hi[1]) / 2;
+      if ((prev[1] - mid_y) * (target[1] - mid_y) > 0 && !inside(prev, lo, hi) && !inside(target, lo, hi)) continue;
+      bool hits = false;
+      for (int k = 0; k <= kSegmentSamples && !hits; ++k) {
+        hits = inside(Add(prev, Scale(Sub(target, prev), static_cast<double>(k) / kSegmentSamples)), lo, hi);
+      }
+      if (!hits) continue;
+      bool from_low_y = prev[1] < lo[1];
+      double near_y = from_low_y ? lo[1] - side_y : hi[1] + side_y;
+      double far_y = from_low_y ? hi[1] + side_y : lo[1] - side_y;
+      const std::string wall_entity;  // absolute points: the wall does not move
+      PlanStep a = step, b = step;
+      a.entity = b.entity = wall_entity;
+      a.tolerance = b.tolerance = std::max(step.tolerance, 0.02);
+      a.max_steps = b.max_steps = std::min(step.max_steps, kWaypointSteps);
+      if (IsContact(step)) {
+        // in contact: keep the height and go round the nearer end of the wall
+        double mid_x = (prev[0] + target[0]) / 2;
+        double end_x = (mid_x - lo[0] < hi[0] - mid_x) ? lo[0] - side_x - 0.05 : hi[0] + side_x + 0.05;
+        a.offset = {end_x, prev[1], prev[2]};
+        b.offset = {end_x, far_y + 0.05, prev[2]};
+        a.purpose = b.purpose = "go around the wall";
+        notes->push_back("added two waypoints around the wall's end at x = " + std::to_string(end_x).substr(0, 6));
+      } else {
+        double z = hi[2] + below + s.wall_margin;
+        a.primitive = b.primitive = "move";
+        a.offset = {prev[0], near_y, std::max(z, prev[2])};
+        b.offset = {target[0], far_y, std::max(z, target[2])};
+        a.purpose = b.purpose = "clear the wall";
+        notes->push_back("added two waypoints over the wall at z = " + std::to_string(z).substr(0, 5));
+      }
+      out.push_back(a);
+      out.push_back(b);
+      break;
+    }
+    out.push_back(step);
+    prev = target;
+  }
+  return out;
+}
+
+Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv, const Lexicon& lex,
+                const PlannerSettings& settings) {
+  Candidate c;
+  c.example = &ex;
+  TaskWords ew = WordsOf(ex.task, lex);
+  auto refuse = [&](std::string why) {
+    c.refusal = std::move(why);
+    return c;
+  };
+  if (ew.object != target.object && !ew.objects.count(target.object)) {
+    return refuse("it is about the " + ew.object + ", not the " + target.object);
+  }
+  bool antonym = false;
+  if (ew.action == target.action) {
+    c.score += 4;
+  } else if (lex.AreAntonyms(ew.action, target.action)) {
+    c.score += 2;
+    antonym = true;
+    c.notes.push_back("'" + target.action + "' is the opposite of '" + ew.action + "': the motion along the articulation is mirrored");
+  } else {
+    return refuse("its action '" + ew.action + "' is neither '" + target.action + "' nor its opposite");
+  }
+  c.score += ContextScore(target.context, ew.context, lex, &c.notes);
+
+  // entities: the same name, or the name with the action swapped for an antonym
+  SceneView ev(ex.scene);
+  bool ex_wall = !ev.Walls().empty(), new_wall = !nv.Walls().empty();
+  auto dropped = [&](const PlanStep& s) { return ex_wall && !new_wall && s.purpose.find("wall") != std::string::npos; };
+  std::map<std::string, std::string> mapped;
+  for (const PlanStep& s : ex.plan.steps) {
+    if (s.entity.empty() || mapped.count(s.entity) || dropped(s)) continue;
+    std::string swapped = antonym ? SwapWord(s.entity, ew.action, target.action) : s.entity;
+    if (swapped != s.entity && nv.Has(swapped)) {
+      mapped[s.entity] = swapped;
+      c.notes.push_back("entity " + s.entity + " -> " + swapped);
+    } else if (nv.Has(s.entity)) {
+      mapped[s.entity] = s.entity;
+    } else {
+      return refuse("the scene has no '" + s.entity + "'" + (swapped != s.entity ? " nor '" + swapped + "'" : ""));
+    }
+  }
+
+  // the plan's free object (if any), for goal-direction frames
+  std::string ex_object, new_object;
+  for (const PlanStep& s : ex.plan.steps) {
+    if (!s.entity.empty() && !dropped(s) && ev.ArticulationOf(s.entity).kind == Articulation::Kind::kFree) {
+      ex_object = s.entity;
+      new_object = mapped[s.entity];
+      break;
+    }
+  }
+
+  // another axis of motion costs (a button pressed from the front is not one pressed from above)
+  for (const PlanStep& s : ex.plan.steps) {
+    if (s.entity.empty() || dropped(s) || ev.ArticulationOf(s.entity).kind != Articulation::Kind::kJoint) continue;
+    Vec3 a = ev.MotionDirection(s.entity), b = nv.MotionDirection(mapped[s.entity]);
+    if (std::abs(Dot(a, b)) <= kParallel) {
+      c.score -= kOtherAxisPenalty;
+      c.notes.push_back("'" + mapped[s.entity] + "' moves along " + Format(b) + " here, " + Format(a) + " in the example: offsets turned with its articulation");
+    }
+    break;
+  }
+
+  // offsets in the frame of each entity's articulation
+  std::vector<PlanStep> steps;
+  for (const PlanStep& s : ex.plan.steps) {
+    if (dropped(s)) {
+      c.notes.push_back("dropped '" + s.purpose + "' (" + s.primitive + "): this scene has no wall");
+      continue;
+    }
+    PlanStep n = s;
+    if (!s.entity.empty()) {
+      n.entity = mapped[s.entity];
+      FrameMap f;
+      Articulation a = ev.ArticulationOf(s.entity);
+      if (a.kind == Articulation::Kind::kJoint) {
+        Articulation b = nv.ArticulationOf(n.entity);
+        if (b.kind != Articulation::Kind::kJoint) return refuse("'" + n.entity + "' is not articulated here as in the example");
+        f.from = ev.BodyPose(a.body).quat;
+        f.to = nv.BodyPose(b.body).quat;
+        if (antonym) {
+          f.mirror = true;
+          f.motion = nv.MotionDirection(n.entity);
+        }
+      } else if (!ex_object.empty()) {
+        f.from = GoalFrame(ev, ex_object);
+        f.to = GoalFrame(nv, new_object);
+      }
+      n.offset = f.Apply(s.offset);
+    }
+    steps.push_back(n);
+  }
+  if (new_wall && !ex_wall) steps = ClearWalls(steps, nv, settings, &c.notes);
+  c.plan.steps = std::move(steps);
+  return c;
+}
+
+/// Every step's target must be finite and within the hand's reach at plan time.
+Status CheckReachable(const MotionPlan& plan, const SceneView& v, const PlannerSettings& s) {
+  const Gripper& g = v.scene().gripper;
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    const PlanStep& step = plan.steps[i];
+    const PlanPrimitive* p = FindPlanPrimitive(step.primitive);
+    if (p == nullptr) return InvalidArgumentError("step " + std::to_string(i) + ": unknown primitive '" + step.primitive + "'");
+    if (!IsFinite(step.offset)) return InvalidArgumentError("step " + std::to_string(i) + ": the offset is not finite");
+    if (p->motion == PlanMotion::kHold) continue;
+    Vec3 t = Add(v.Position(step.entity), step.offset);
+    for (size_t k = 0; k < 3; ++k) {
+      if (t[k] < g.mocap_low[k] - s.reach_margin || t[k] > g.mocap_high[k] + s.reach_margin) {
+        static const char* kAxes = "xyz";
+        return InvalidArgumentError("unreachable plan: step " + std::to_string(i) + " (" + step.primitive + " to " +
+                                    (step.entity.empty() ? std::string("world") : step.entity) + " + " + Format(step.offset) +
+                                    ") targets " + Format(t) + ", outside the hand's reach on " + kAxes[k] + " [" +
+                                    std::to_string(g.mocap_low[k]).substr(0, 6) + ", " +
+                                    std::to_string(g.mocap_high[k]).substr(0, 6) + "]");
+      }
+    }
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& scene,
+                                   const std::vector<PlanExample>& examples, const Lexicon& lexicon,
+                                   const PlannerSettings& settings) {
+  Target target;
+  if (const TaskWords* tw = prompt.task.empty() ? nullptr : lexicon.Find(prompt.task)) {
+    target.action = tw->action;
+    target.object = tw->object;
+  } else {
+    target.action = prompt.actions.empty() ? "" : prompt.actions[0];
+    target.object = prompt.objects.empty() ? "" : prompt.objects[0];
+  }
+  target.context = prompt.context;
+  if (target.action.empty() || target.object.empty()) {
+    return InvalidArgumentError("the prompt \"" + prompt.instruction + "\" names no " +
+                                (target.object.empty() ? "object" : "action") + " to plan for; expand it first");
+  }
+  if (examples.empty()) {
+    return InvalidArgumentError("no few-shot examples to plan from; the host must call Learn with the few-shot tasks first");
+  }
+
+  SceneView nv(scene);
+  std::vector<Candidate> candidates;
+  for (const PlanExample& ex : examples) candidates.push_back(Adapt(ex, target, nv, lexicon, settings));
+  const Candidate* best = nullptr;
+  for (const Candidate& c : candidates) {
+    if (c.refusal.empty() && (best == nullptr || c.score > best->score)) best = &c;
+  }
+  if (best == nullptr) {
+    std::string why;
+    for (const Candidate& c : candidates) {
+      if (c.refusal.find("it is about") == 0) continue;
+      why += "\n  " + c.example->task.name + ": " + c.refusal;
+    }
+    std::string known;
+    for (const PlanExample& ex : examples) known += (known.empty() ? "" : ", ") + ex.task.name;
+    return InvalidArgumentError("no few-shot example applies to '" + target.action + " the " + target.object + "' in scene '" +
+                                scene.name + "'" + (why.empty() ? " (none is about the " + target.object + ")" : ":" + why) +
+                                "\n  examples: " + known);
+  }
+  MotionPlan plan = best->plan;
+  plan.task = prompt.task.empty() ? prompt.instruction : prompt.task;
+  std::string rationale = "adapted from few-shot example '" + best->example->task.name + "' (\"" +
+                          best->example->task.instruction + "\", score " + std::to_string(best->score).substr(0, 4) + ")";
+  for (const std::string& n : best->notes) rationale += "; " + n;
+  plan.rationale = rationale;
+  DEMOGEN_RETURN_IF_ERROR(CheckReachable(plan, nv, settings));
+  return plan;
+}
+
+}  // namespace demogen::expander_fewshot

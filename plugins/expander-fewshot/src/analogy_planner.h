@@ -1,0 +1,44 @@
+// expander-fewshot: planning a task by analogy with few-shot examples.
+//
+// The planner sees the expanded prompt, the scene of the episode to plan (named bodies,
+// sites, joints, the hand's start) and the few-shot examples the host gave it. It never sees
+// a task's expert or success predicate, and for a zero-shot task no example of that task
+// exists to copy. It picks the examples about the same object, scores them by action and
+// context, and adapts the best applicable one:
+//   - entities: the same name, or for an antonym action the name with the action swapped
+//     ("handleOpenStart" -> "handleCloseStart"); an example whose entities the scene lacks
+//     does not apply.
+//   - offsets: re-expressed in the frame of the entity's articulation (an articulated body
+//     turns with its joint), or for a free object in the frame of its goal direction; an
+//     antonym action mirrors them along the articulation's direction of motion.
+//   - context: steps whose purpose is the wall are dropped when the scene has no wall;
+//     clearance waypoints over the wall (free moves) or around it (moves in contact) are
+//     added when the scene has a wall the example had not.
+//   - validation: every target at plan time must lie inside the hand's reach.
+// When no rule covers a difference the planner says so instead of guessing.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "demogen/prompt_expander.h"
+#include "demogen/scene.h"
+#include "demogen/status.h"
+#include "demogen/types.h"
+#include "lexicon.h"
+
+namespace demogen::expander_fewshot {
+
+/// Tunables of the adaptation rules, from the plugin's config.
+struct PlannerSettings {
+  double wall_margin = 0.03;       // free space kept between the fingers and a wall (metres)
+  double reach_margin = 0.02;      // how far a target may lie outside the hand's box
+};
+
+/// Plans `prompt` in `scene` from `examples`. InvalidArgument with the reason when no example
+/// applies or the adapted plan is unreachable.
+Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& scene,
+                                   const std::vector<PlanExample>& examples, const Lexicon& lexicon,
+                                   const PlannerSettings& settings);
+
+}  // namespace demogen::expander_fewshot

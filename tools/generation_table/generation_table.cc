@@ -1,0 +1,186 @@
+// generation-table: for every task of a set, expands its instruction, plans N seeded scenes
+// with the few-shot examples of the other fold (zero-shot) or its own fold (few-shot), executes
+// each plan on the render generator and reports how many executed motions accomplish the task.
+//
+//   generation-table [--n 20] [--set all] [--mode zero-shot|few-shot] [--seed 0] [--verbose]
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
+#include "demogen/core/tasks/knowledge.h"
+#include "demogen/core/tasks/task_env.h"
+#include "demogen/core/tasks/task_suite.h"
+#include "demogen/kinematics.h"
+#include "demogen/prompt_expander.h"
+#include "demogen/simulator.h"
+#include "demogen/video_generator.h"
+
+namespace {
+
+class StderrLogger final : public demogen::Logger {
+ public:
+  void Log(demogen::LogLevel level, std::string_view message) override {
+    if (level >= demogen::LogLevel::kWarn) std::cerr << message << "\n";
+  }
+};
+
+class ToolHost final : public demogen::HostContext {
+ public:
+  demogen::Logger& logger() override { return logger_; }
+  std::string run_dir() const override { return ""; }
+  std::string cache_dir() const override { return "/tmp"; }
+
+ private:
+  StderrLogger logger_;
+};
+
+// forwards to a simulator and keeps every readout after Reset and Step
+class RecordingSimulator final : public demogen::Simulator {
+ public:
+  explicit RecordingSimulator(demogen::Simulator& inner) : inner_(inner) {}
+  demogen::Status Build(const demogen::Scene& s) override { return inner_.Build(s); }
+  demogen::Status Reset(const demogen::Layout& l) override {
+    readouts.clear();
+    DEMOGEN_RETURN_IF_ERROR(inner_.Reset(l));
+    return Record();
+  }
+  demogen::Status Step(const demogen::Control& c) override {
+    DEMOGEN_RETURN_IF_ERROR(inner_.Step(c));
+    return Record();
+  }
+  demogen::Expected<demogen::Readout> Read() const override { return inner_.Read(); }
+  demogen::Expected<demogen::Image> Render(const demogen::Camera& c) override { return inner_.Render(c); }
+  demogen::Expected<demogen::SimState> SaveState() const override { return inner_.SaveState(); }
+  demogen::Status RestoreState(const demogen::SimState& s) override { return inner_.RestoreState(s); }
+  std::vector<demogen::Readout> readouts;
+
+ private:
+  demogen::Status Record() {
+    DEMOGEN_ASSIGN_OR_RETURN(demogen::Readout r, inner_.Read());
+    readouts.push_back(std::move(r));
+    return demogen::OkStatus();
+  }
+  demogen::Simulator& inner_;
+};
+
+template <typename Iface>
+std::shared_ptr<Iface> Make(demogen::core::PluginRegistry& reg, const std::string& name) {
+  auto info = reg.Find(std::string(Iface::kKind), name);
+  if (!info.ok()) {
+    std::cerr << info.status().ToString() << "\n";
+    std::exit(1);
+  }
+  auto obj = demogen::core::CreatePlugin<Iface>(reg, **info, demogen::Config(), std::make_shared<ToolHost>());
+  if (!obj.ok()) {
+    std::cerr << obj.status().ToString() << "\n";
+    std::exit(1);
+  }
+  return *obj;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace demogen;
+  using namespace demogen::core::tasks;
+  int n = 20;
+  uint64_t seed = 0;
+  bool verbose = false, fewshot = false;
+  std::string set = "all", simulator = "simulator-mujoco";
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (a == "--verbose") {
+      verbose = true;
+    } else if (a == "--n" && v) {
+      n = std::atoi(v), ++i;
+    } else if (a == "--seed" && v) {
+      seed = std::strtoull(v, nullptr, 10), ++i;
+    } else if (a == "--set" && v) {
+      set = v, ++i;
+    } else if (a == "--simulator" && v) {
+      simulator = v, ++i;
+    } else if (a == "--mode" && v) {
+      fewshot = std::string(v) == "few-shot", ++i;
+    } else {
+      std::cerr << "usage: generation-table [--n N] [--set NAME] [--mode zero-shot|few-shot] [--seed S] [--simulator NAME] [--verbose]\n";
+      return 2;
+    }
+  }
+  auto suite = TaskSuite::Load();
+  if (!suite.ok()) return std::cerr << suite.status().ToString() << "\n", 1;
+  auto names = suite->ResolveSet(set);
+  if (!names.ok()) return std::cerr << names.status().ToString() << "\n", 1;
+  core::PluginRegistry reg;
+  reg.SetSearchDirs(core::PluginRegistry::DefaultSearchDirs({DEMOGEN_PLUGIN_DIR}));
+  auto expander = Make<PromptExpander>(reg, "expander-fewshot");
+  auto generator = Make<VideoGenerator>(reg, "generator-render");
+  auto sim = Make<Simulator>(reg, simulator);
+
+  std::printf("%-26s %-9s %-26s %5s %5s\n", "task", "examples", "adapted from", "ok", "n");
+  int total = 0, total_ok = 0;
+  for (const std::string& name : *names) {
+    const TaskDefinition* task = *suite->Find(name);
+    auto vocab = BuildPlanningKnowledge(*suite, {});
+    if (auto s = expander->Learn(*vocab); !s.ok()) return std::cerr << s.ToString() << "\n", 1;
+    auto prompt = expander->Expand(task->info.instruction);
+    if (!prompt.ok()) return std::cerr << name << ": " << prompt.status().ToString() << "\n", 1;
+    auto fold = fewshot ? OwnFold(*suite, name) : OtherFold(*suite, name);
+    if (!fold.ok()) return std::cerr << fold.status().ToString() << "\n", 1;
+    auto knowledge = BuildPlanningKnowledge(*suite, {*fold});
+    if (!knowledge.ok()) return std::cerr << knowledge.status().ToString() << "\n", 1;
+    if (auto s = expander->Learn(*knowledge); !s.ok()) return std::cerr << s.ToString() << "\n", 1;
+    RecordingSimulator rec(*sim);
+    if (auto s = rec.Build(task->BuildScene()); !s.ok()) return std::cerr << s.ToString() << "\n", 1;
+    int ok = 0;
+    std::string from;
+    for (int i = 0; i < n; ++i) {
+      auto setup = task->SampleEpisode(seed + static_cast<uint64_t>(i));
+      if (!setup.ok()) return std::cerr << setup.status().ToString() << "\n", 1;
+      auto plan = expander->Plan(*prompt, ApplyLayout(task->BuildScene(), setup->layout));
+      if (!plan.ok()) {
+        if (verbose) std::cerr << name << " seed " << i << ": " << plan.status().message() << "\n";
+        continue;
+      }
+      size_t q = plan->rationale.find('\'');
+      from = plan->rationale.substr(q + 1, plan->rationale.find('\'', q + 1) - q - 1);
+      if (verbose && i == 0) {
+        std::cerr << name << ": " << plan->rationale << "\n";
+        for (const PlanStep& s : plan->steps) {
+          std::fprintf(stderr, "  %-8s %-20s (%.3f, %.3f, %.3f) g=%.1f gain=%.0f tol=%.3f max=%d %s\n", s.primitive.c_str(),
+                       s.entity.c_str(), s.offset[0], s.offset[1], s.offset[2], s.gripper, s.gain, s.tolerance, s.max_steps,
+                       s.purpose.c_str());
+        }
+      }
+      GenerateRequest req;
+      req.prompt = *prompt;
+      req.plan = *plan;
+      req.scene = task->BuildScene();
+      req.layout = setup->layout;
+      req.seed = seed + static_cast<uint64_t>(i);
+      req.camera.width = req.camera.height = 16;
+      req.max_frames = 1;
+      req.simulator = &rec;
+      auto demo = generator->Generate(req);
+      if (!demo.ok()) return std::cerr << name << ": " << demo.status().ToString() << "\n", 1;
+      bool success = false;
+      for (const Readout& r : rec.readouts) {
+        auto st = TaskStateOf(*task, r, setup->goal);
+        if (st.ok() && *task->IsSuccess(*st)) success = true;
+      }
+      ok += success;
+      if (verbose) std::fprintf(stderr, "  seed %llu: %s, %zu steps\n", static_cast<unsigned long long>(seed + i), success ? "accomplished" : "not accomplished", rec.readouts.size() - 1);
+    }
+    total += n;
+    total_ok += ok;
+    std::printf("%-26s %-9s %-26s %5d %5d\n", name.c_str(), fold->c_str(), from.c_str(), ok, n);
+    std::fflush(stdout);
+  }
+  std::printf("%-26s %-9s %-26s %5d %5d\n", "total", "", "", total_ok, total);
+  return 0;
+}
