@@ -79,7 +79,7 @@ TEST(PluginRegistryTest, RejectsAWrongKindInterfaceVersionPerPlugin) {
   EXPECT_TRUE(loaded->empty());
   ASSERT_EQ(registry.rejections().size(), 1u);
   EXPECT_EQ(registry.rejections()[0].plugin, "fixture.handwritten");
-  EXPECT_THAT(registry.rejections()[0].reason, HasSubstr("prompt_expander interface version 99, host has 1"));
+  EXPECT_THAT(registry.rejections()[0].reason, HasSubstr("prompt_expander interface version 99, host has " + std::to_string(demogen::PromptExpander::kApiVersion)));
 }
 
 TEST(PluginRegistryTest, AcceptsAHandWrittenDescriptorThatIsRight) {

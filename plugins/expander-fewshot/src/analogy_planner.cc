@@ -410,13 +410,16 @@ Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& sc
                                    const PlannerSettings& settings) {
   Target target;
   if (const TaskWords* tw = prompt.task.empty() ? nullptr : lexicon.Find(prompt.task)) {
+    // the sentence was matched to a known task: plan for that task's words, so every phrasing
+    // of it gets the same plan
     target.action = tw->action;
     target.object = tw->object;
+    target.context.assign(tw->context.begin(), tw->context.end());
   } else {
     target.action = prompt.actions.empty() ? "" : prompt.actions[0];
     target.object = prompt.objects.empty() ? "" : prompt.objects[0];
+    target.context = prompt.context;
   }
-  target.context = prompt.context;
   if (target.action.empty() || target.object.empty()) {
     return InvalidArgumentError("the prompt \"" + prompt.instruction + "\" names no " +
                                 (target.object.empty() ? "object" : "action") + " to plan for; expand it first");

@@ -1,0 +1,233 @@
+// expander-fewshot through the host: paraphrases reach the suite's tasks and plans, the
+// planner learns only what the host shows it, and bad input gets a reason.
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
+#include "demogen/core/tasks/knowledge.h"
+#include "demogen/core/tasks/task_suite.h"
+#include "demogen/kinematics.h"
+#include "demogen/prompt_expander.h"
+
+namespace demogen {
+namespace {
+
+using ::testing::HasSubstr;
+using core::tasks::BuildPlanningKnowledge;
+using core::tasks::TaskSuite;
+
+class QuietHost final : public HostContext {
+ public:
+  Logger& logger() override { return NullLogger(); }
+  std::string run_dir() const override { return ""; }
+  std::string cache_dir() const override { return "/tmp"; }
+};
+
+// three phrasings per task, none the suite's own instruction
+const std::map<std::string, std::vector<std::string>>& Paraphrases() {
+  static const auto* p = new std::map<std::string, std::vector<std::string>>{
+      {"button-press-topdown", {"push the button down from above", "press down on the button from overhead", "hit the button from above"}},
+      {"button-press-topdown-wall", {"press the button from above, behind the wall", "from overhead, hit the button behind the barrier", "push down on the button from above on the other side of the wall"}},
+      {"button-press", {"push the button", "hit the button in front of you", "press the button in"}},
+      {"button-press-wall", {"press the button behind the barrier", "push the button on the other side of the wall", "hit the button behind the wall"}},
+      {"reach", {"reach the target", "move the gripper to the goal", "touch the target"}},
+      {"reach-wall", {"reach the target over the wall", "go to the goal over the barrier", "touch the target over the obstacle"}},
+      {"push", {"shove the disc to the target", "push the hockey puck to the goal", "nudge the puck to the target"}},
+      {"push-wall", {"push the puck around the barrier to the target", "shove the disc past the wall to the goal", "nudge the puck around the obstacle to the target"}},
+      {"door-open", {"swing the door open", "pull the door open", "please open the door"}},
+      {"door-close", {"shut the door", "swing the door shut", "push the door closed"}},
+      {"door-lock", {"latch the door", "secure the door", "turn the door's lock to locked"}},
+      {"door-unlock", {"unlatch the door", "release the lock of the door", "make the door unlocked"}},
+      {"drawer-open", {"pull the drawer out", "slide the drawer open", "pull out the drawer"}},
+      {"drawer-close", {"push the drawer in", "shut the drawer", "slide the drawer closed"}},
+      {"faucet-open", {"twist the faucet to the left", "turn the tap on", "rotate the faucet counterclockwise"}},
+      {"faucet-close", {"twist the faucet to the right", "turn the tap off", "shut the faucet"}},
+      {"plate-slide", {"push the plate into the cabinet", "slide the dish into the shelf", "glide the plate inside the cabinet"}},
+      {"plate-slide-side", {"slide the plate into the cabinet from the side", "push the dish laterally into the shelf", "slide the plate sidewise into the cupboard"}},
+      {"plate-slide-back", {"pull the plate back out of the cabinet", "slide the dish backward out of the shelf", "draw the plate backwards out of the cupboard"}},
+      {"plate-slide-back-side", {"slide the plate out of the cabinet to the side", "drag the dish laterally out of the shelf", "draw the plate sidewise out of the cupboard"}},
+      {"window-open", {"slide the window open", "push the window open", "open the pane"}},
+      {"window-close", {"shut the window", "slide the window closed", "push the sash shut"}},
+  };
+  return *p;
+}
+
+class FewShotTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto suite = TaskSuite::Load(std::string(DEMOGEN_SOURCE_DIR) + "/configs/tasks");
+    ASSERT_TRUE(suite.ok()) << suite.status().ToString();
+    suite_ = std::make_unique<TaskSuite>(*suite);
+    registry_.SetSearchDirs(core::PluginRegistry::DefaultSearchDirs({DEMOGEN_PLUGIN_DIR}));
+    auto info = registry_.Find("prompt_expander", "expander-fewshot");
+    ASSERT_TRUE(info.ok()) << info.status().ToString();
+    auto e = core::CreatePlugin<PromptExpander>(registry_, **info, Config(), std::make_shared<QuietHost>());
+    ASSERT_TRUE(e.ok()) << e.status().ToString();
+    expander_ = *e;
+  }
+
+  // learns the vocabulary and the examples of `sets`
+  void Learn(const std::vector<std::string>& sets) {
+    auto k = BuildPlanningKnowledge(*suite_, sets);
+    ASSERT_TRUE(k.ok()) << k.status().ToString();
+    ASSERT_TRUE(expander_->Learn(*k).ok());
+  }
+
+  Scene SceneOf(const std::string& task, uint64_t seed) {
+    const auto* t = *suite_->Find(task);
+    return ApplyLayout(t->BuildScene(), *t->SampleLayout(seed));
+  }
+
+  std::unique_ptr<TaskSuite> suite_;
+  core::PluginRegistry registry_;
+  std::shared_ptr<PromptExpander> expander_;
+};
+
+TEST_F(FewShotTest, EveryInstructionOfTheSuiteMatchesItsOwnTask) {
+  Learn({});
+  for (const std::string& name : suite_->TaskNames()) {
+    auto p = expander_->Expand((*suite_->Find(name))->info.instruction);
+    ASSERT_TRUE(p.ok()) << name << ": " << p.status().ToString();
+    EXPECT_EQ(p->task, name);
+  }
+}
+
+TEST_F(FewShotTest, ParaphrasesReachTheSameTaskAndTheSamePlan) {
+  ASSERT_EQ(Paraphrases().size(), suite_->TaskNames().size());
+  for (const auto& [task, phrasings] : Paraphrases()) {
+    ASSERT_GE(phrasings.size(), 3u) << task;
+    auto fold = core::tasks::OtherFold(*suite_, task);
+    ASSERT_TRUE(fold.ok());
+    Learn({*fold});
+    const std::string& instruction = (*suite_->Find(task))->info.instruction;
+    auto reference = expander_->Expand(instruction);
+    ASSERT_TRUE(reference.ok()) << reference.status().ToString();
+    Scene scene = SceneOf(task, 3);
+    auto reference_plan = expander_->Plan(*reference, scene);
+    ASSERT_TRUE(reference_plan.ok()) << task << ": " << reference_plan.status().ToString();
+    for (const std::string& sentence : phrasings) {
+      EXPECT_NE(sentence, instruction);
+      auto p = expander_->Expand(sentence);
+      ASSERT_TRUE(p.ok()) << "\"" << sentence << "\": " << p.status().ToString();
+      EXPECT_EQ(p->task, task) << "\"" << sentence << "\" read as " << p->text;
+      auto plan = expander_->Plan(*p, scene);
+      ASSERT_TRUE(plan.ok()) << "\"" << sentence << "\": " << plan.status().ToString();
+      ASSERT_EQ(plan->steps.size(), reference_plan->steps.size()) << sentence;
+      for (size_t i = 0; i < plan->steps.size(); ++i) {
+        EXPECT_EQ(plan->steps[i].entity, reference_plan->steps[i].entity) << sentence << " step " << i;
+        for (size_t k = 0; k < 3; ++k) EXPECT_NEAR(plan->steps[i].offset[k], reference_plan->steps[i].offset[k], 1e-9) << sentence << " step " << i << "\n" << plan->rationale << "\n" << reference_plan->rationale;
+      }
+    }
+  }
+}
+
+TEST_F(FewShotTest, ExpansionEmphasisesActionsAndContextAsTheExamplesDo) {
+  Learn({});
+  auto p = expander_->Expand("shut the door behind the wall");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->text, "shut the door behind the wall, (Close), (Behind), (Wall)");
+  EXPECT_EQ(p->objects, std::vector<std::string>{"door"});
+  EXPECT_EQ(p->actions, std::vector<std::string>{"close"});
+}
+
+TEST_F(FewShotTest, TheKnowledgeOfAFoldHoldsNoTaskOfTheOtherFold) {
+  auto fold1 = *suite_->ResolveSet("fold1");
+  auto fold2 = *suite_->ResolveSet("fold2");
+  auto k = BuildPlanningKnowledge(*suite_, {"fold1"});
+  ASSERT_TRUE(k.ok());
+  EXPECT_EQ(k->examples.size(), fold1.size());
+  for (const PlanExample& e : k->examples) {
+    EXPECT_EQ(std::count(fold2.begin(), fold2.end(), e.task.name), 0) << e.task.name;
+  }
+  EXPECT_EQ(k->tasks.size(), suite_->TaskNames().size());  // words of every task, plans of fold1 only
+}
+
+TEST_F(FewShotTest, AZeroShotPlanIsAdaptedFromAnotherTasksExample) {
+  Learn({"fold1"});
+  const std::vector<std::string> zero_shot = *suite_->ResolveSet("fold2");
+  for (const std::string& task : zero_shot) {
+    auto p = expander_->Expand((*suite_->Find(task))->info.instruction);
+    ASSERT_TRUE(p.ok());
+    auto plan = expander_->Plan(*p, SceneOf(task, 0));
+    ASSERT_TRUE(plan.ok()) << task << ": " << plan.status().ToString();
+    EXPECT_THAT(plan->rationale, HasSubstr("adapted from few-shot example"));
+    EXPECT_THAT(plan->rationale, ::testing::Not(HasSubstr("'" + task + "'"))) << plan->rationale;
+  }
+}
+
+TEST_F(FewShotTest, AnAntonymMirrorsTheMotionAlongTheArticulation) {
+  Learn({"window-open"});
+  auto p = expander_->Expand("close the window");
+  ASSERT_TRUE(p.ok());
+  auto plan = expander_->Plan(*p, SceneOf("window-close", 0));
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  const auto& example = (*suite_->Find("window-open"))->plan.steps;
+  ASSERT_EQ(plan->steps.size(), example.size());
+  for (size_t i = 0; i < example.size(); ++i) {
+    EXPECT_EQ(plan->steps[i].entity, "handleCloseStart");
+    EXPECT_NEAR(plan->steps[i].offset[0], -example[i].offset[0], 1e-9);  // the window slides along x
+    EXPECT_NEAR(plan->steps[i].offset[1], example[i].offset[1], 1e-9);
+    EXPECT_NEAR(plan->steps[i].offset[2], example[i].offset[2], 1e-9);
+  }
+}
+
+TEST_F(FewShotTest, WithoutAnExampleAboutTheObjectPlanningSaysSo) {
+  Learn({"door-lock", "reach"});
+  auto p = expander_->Expand("open the drawer");
+  ASSERT_TRUE(p.ok());
+  auto plan = expander_->Plan(*p, SceneOf("drawer-open", 0));
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(plan.status().message(), HasSubstr("no few-shot example applies to 'open the drawer'"));
+  EXPECT_THAT(plan.status().message(), HasSubstr("none is about the drawer"));
+}
+
+TEST_F(FewShotTest, AnUnreachableTargetIsReportedNotClipped) {
+  Learn({"reach"});
+  auto p = expander_->Expand("reach the goal");
+  ASSERT_TRUE(p.ok());
+  Scene scene = SceneOf("reach", 0);
+  for (Site& s : scene.sites) {
+    if (s.name == "goal") s.pos = {0, 0.7, 0.9};  // above the hand's box
+  }
+  auto plan = expander_->Plan(*p, scene);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_THAT(plan.status().message(), HasSubstr("unreachable plan: step 0"));
+  EXPECT_THAT(plan.status().message(), HasSubstr("outside the hand's reach on z"));
+}
+
+TEST_F(FewShotTest, ASentenceNamingNothingKnownFailsWithTheClosestTasks) {
+  Learn({});
+  auto p = expander_->Expand("bake a cake");
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(p.status().message(), HasSubstr("names no object I know"));
+  EXPECT_THAT(p.status().message(), HasSubstr("closest known tasks:"));
+  auto typo = expander_->Expand("open the drawr");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_THAT(typo.status().message(), HasSubstr("did you mean 'drawer'"));
+  EXPECT_THAT(typo.status().message(), HasSubstr("drawer-open"));
+  EXPECT_FALSE(expander_->Expand("   ").ok());
+}
+
+TEST_F(FewShotTest, AnAmbiguousSentenceNamesBothReadings) {
+  Learn({});
+  auto p = expander_->Expand("slide the plate out of the cabinet");
+  ASSERT_FALSE(p.ok());
+  EXPECT_THAT(p.status().message(), HasSubstr("equally well"));
+}
+
+TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {
+  auto p = expander_->Plan(ExpandedPrompt{}, Scene{});
+  EXPECT_EQ(p.status().code(), StatusCode::kFailedPrecondition);
+}
+
+}  // namespace
+}  // namespace demogen
