@@ -9,6 +9,11 @@ if(DEMOGEN_BUILD_BENCHMARKS AND TARGET demogen_mujoco_scene)
   add_executable(bench-simulators bench/bench_simulators.cc)
   target_link_libraries(bench-simulators PRIVATE demogen::core demogen::tasks demogen_mujoco_scene)
 endif()
+if(DEMOGEN_BUILD_BENCHMARKS)
+  add_executable(bench-generation bench/bench_generation.cc)
+  target_link_libraries(bench-generation PRIVATE demogen::core demogen::tasks)
+  target_compile_definitions(bench-generation PRIVATE DEMOGEN_PLUGIN_DIR="${DEMOGEN_PLUGIN_OUTPUT_DIR}")
+endif()
 
 # generation-table: how many planned, generated demos of each task accomplish it
 add_executable(generation-table generation_table/generation_table.cc)
