@@ -229,7 +229,10 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
     double grip = std::min(step.gripper, i + 1 < steps.size() ? steps[i + 1].gripper : step.gripper);
     side_y = g.finger_open - (std::clamp(grip, -1.0, 1.0) + 1) / 2 * g.right_range + g.pad_half[1] + s.wall_margin;
     Vec3 target = hold ? prev : Add(v.Position(step.entity), step.offset);
-    // a target in the wall's way: shorten its horizontal standoff from the entity until it fits
+    // a target inside the wall (the hand itself, not its fingers, which may touch it): shorten
+    // its horizontal standoff from the entity until the hand clears the wall
+    double spread = side_y;
+    side_y = g.pad_half[1] + s.wall_margin;
     for (const auto& [lo, hi] : walls) {
       if (hold || !inside(target, lo, hi)) continue;
       Vec3 horizontal{step.offset[0], step.offset[1], 0};
@@ -239,10 +242,11 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
       }
       notes->push_back("shortened the standoff of '" + step.purpose + "' to " + Format(step.offset) + " to fit beside the wall");
     }
+    side_y = spread;
     for (const auto& [lo, hi] : walls) {
       // only a path from one side of the wall to the other crosses it
       double mid_y = (lo[1] + hi[1]) / 2;
-      if ((prev[1] - mid_y) * (target[1] - mid_y) > 0 && !inside(prev, lo, hi) && !inside(target, lo, hi)) continue;
+      if ((prev[1] - mid_y) * (target[1] - mid_y) > 0) continue;
       bool hits = false;
       for (int k = 0; k <= kSegmentSamples && !hits; ++k) {
         hits = inside(Add(prev, Scale(Sub(target, prev), static_cast<double>(k) / kSegmentSamples)), lo, hi);
