@@ -6,7 +6,8 @@ add_library(demogen_tasks SHARED
   src/task_suite.cc
   src/task_env.cc
   src/expert.cc
-  src/knowledge.cc)
+  src/knowledge.cc
+  src/recording_simulator.cc)
 add_library(demogen::tasks ALIAS demogen_tasks)
 set_target_properties(demogen_tasks PROPERTIES
   OUTPUT_NAME demogen_tasks

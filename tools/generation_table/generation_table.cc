@@ -13,6 +13,7 @@
 #include "demogen/core/host.h"
 #include "demogen/core/plugin_registry.h"
 #include "demogen/core/tasks/knowledge.h"
+#include "demogen/core/tasks/recording_simulator.h"
 #include "demogen/core/tasks/task_env.h"
 #include "demogen/core/tasks/task_suite.h"
 #include "demogen/kinematics.h"
@@ -37,35 +38,6 @@ class ToolHost final : public demogen::HostContext {
 
  private:
   StderrLogger logger_;
-};
-
-// forwards to a simulator and keeps every readout after Reset and Step
-class RecordingSimulator final : public demogen::Simulator {
- public:
-  explicit RecordingSimulator(demogen::Simulator& inner) : inner_(inner) {}
-  demogen::Status Build(const demogen::Scene& s) override { return inner_.Build(s); }
-  demogen::Status Reset(const demogen::Layout& l) override {
-    readouts.clear();
-    DEMOGEN_RETURN_IF_ERROR(inner_.Reset(l));
-    return Record();
-  }
-  demogen::Status Step(const demogen::Control& c) override {
-    DEMOGEN_RETURN_IF_ERROR(inner_.Step(c));
-    return Record();
-  }
-  demogen::Expected<demogen::Readout> Read() const override { return inner_.Read(); }
-  demogen::Expected<demogen::Image> Render(const demogen::Camera& c) override { return inner_.Render(c); }
-  demogen::Expected<demogen::SimState> SaveState() const override { return inner_.SaveState(); }
-  demogen::Status RestoreState(const demogen::SimState& s) override { return inner_.RestoreState(s); }
-  std::vector<demogen::Readout> readouts;
-
- private:
-  demogen::Status Record() {
-    DEMOGEN_ASSIGN_OR_RETURN(demogen::Readout r, inner_.Read());
-    readouts.push_back(std::move(r));
-    return demogen::OkStatus();
-  }
-  demogen::Simulator& inner_;
 };
 
 template <typename Iface>
@@ -168,13 +140,11 @@ int main(int argc, char** argv) {
       req.simulator = &rec;
       auto demo = generator->Generate(req);
       if (!demo.ok()) return std::cerr << name << ": " << demo.status().ToString() << "\n", 1;
-      bool success = false;
-      for (const Readout& r : rec.readouts) {
-        auto st = TaskStateOf(*task, r, setup->goal);
-        if (st.ok() && *task->IsSuccess(*st)) success = true;
-      }
+      auto judged = Judge(*task, *setup, rec.readouts());
+      if (!judged.ok()) return std::cerr << name << ": " << judged.status().ToString() << "\n", 1;
+      bool success = judged->accomplished;
       ok += success;
-      if (verbose) std::fprintf(stderr, "  seed %llu: %s, %zu steps\n", static_cast<unsigned long long>(seed + i), success ? "accomplished" : "not accomplished", rec.readouts.size() - 1);
+      if (verbose) std::fprintf(stderr, "  seed %llu: %s, %zu steps\n", static_cast<unsigned long long>(seed + i), success ? "accomplished" : "not accomplished", rec.readouts().size() - 1);
     }
     total += n;
     total_ok += ok;

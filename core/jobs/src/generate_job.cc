@@ -29,6 +29,7 @@
 #include "demogen/core/progress.h"
 #include "demogen/core/run_dir.h"
 #include "demogen/core/tasks/knowledge.h"
+#include "demogen/core/tasks/recording_simulator.h"
 #include "demogen/core/tasks/task_env.h"
 #include "demogen/core/tasks/task_suite.h"
 #include "demogen/core/text.h"
@@ -233,66 +234,6 @@ std::string Dump(const ordered_json& j, int indent = 2) {
 
 // ---- the host-side judge of `accomplished` ------------------------------------------------
 
-// Forwards every call to the simulator the generator drives and keeps the readout after each
-// Reset and Step, so the host can judge the demo afterwards with the task's success predicate
-// (which the generator never sees). A Reset starts a new record.
-class RecordingSimulator final : public Simulator {
- public:
-  explicit RecordingSimulator(Simulator& inner) : inner_(inner) {}
-
-  Status Build(const Scene& scene) override {
-    readouts_.clear();
-    return inner_.Build(scene);
-  }
-  Status Reset(const Layout& layout) override {
-    readouts_.clear();
-    DEMOGEN_RETURN_IF_ERROR(inner_.Reset(layout));
-    return Record();
-  }
-  Status Step(const Control& control) override {
-    DEMOGEN_RETURN_IF_ERROR(inner_.Step(control));
-    return Record();
-  }
-  Expected<Readout> Read() const override { return inner_.Read(); }
-  Expected<Image> Render(const Camera& camera) override { return inner_.Render(camera); }
-  Expected<SimState> SaveState() const override { return inner_.SaveState(); }
-  Status RestoreState(const SimState& state) override { return inner_.RestoreState(state); }
-
-  /// Readouts since the last Reset: [0] after the reset, [k] after the k-th step.
-  const std::vector<Readout>& readouts() const { return readouts_; }
-
- private:
-  Status Record() {
-    DEMOGEN_ASSIGN_OR_RETURN(Readout r, inner_.Read());
-    readouts_.push_back(std::move(r));
-    return OkStatus();
-  }
-
-  Simulator& inner_;
-  std::vector<Readout> readouts_;
-};
-
-struct Judgement {
-  bool accomplished = false;
-  std::optional<int> first_success_step;  // control steps taken when the predicate first held
-};
-
-// the task's success predicate at any recorded readout (reporting only)
-Expected<Judgement> Judge(const tasks::TaskDefinition& task, const tasks::EpisodeSetup& setup,
-                          const std::vector<Readout>& readouts) {
-  Judgement j;
-  for (size_t k = 0; k < readouts.size(); ++k) {
-    DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskState state, tasks::TaskStateOf(task, readouts[k], setup.goal));
-    DEMOGEN_ASSIGN_OR_RETURN(bool success, task.IsSuccess(state));
-    if (success) {
-      j.accomplished = true;
-      j.first_success_step = static_cast<int>(k);
-      break;
-    }
-  }
-  return j;
-}
-
 // ---- the job ------------------------------------------------------------------------------
 
 struct GenerateSettings {
@@ -455,7 +396,7 @@ Status RunGenerateJob(JobContext& context) {
                  " demos with " + generator_info.name + " on " + simulator_info.name);
 
   // the simulator the generator drives, built once, watched by the host
-  RecordingSimulator recorder(*simulator);
+  tasks::RecordingSimulator recorder(*simulator);
   Status built = recorder.Build(task->BuildScene());
   if (!built.ok()) return built.WithPrefix("building task '" + task->info.name + "' (" + task->source_file + ")");
 
@@ -506,7 +447,7 @@ Status RunGenerateJob(JobContext& context) {
                      ".json only; frames.hdf5 holds none); this run is an oracle ablation");
     }
     DEMOGEN_ASSIGN_OR_RETURN(std::vector<int64_t> sampled, SampledFrames(meta, generator_info.name));
-    DEMOGEN_ASSIGN_OR_RETURN(Judgement judged, Judge(*task, setup, recorder.readouts()));
+    DEMOGEN_ASSIGN_OR_RETURN(tasks::Judgement judged, tasks::Judge(*task, setup, recorder.readouts()));
 
     // the video for people, the frames for the labeler
     data::VideoOptions video_options;
