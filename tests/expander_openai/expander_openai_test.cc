@@ -279,6 +279,52 @@ TEST_F(ExpanderOpenAiTest, ExpandRoundTripSendsModelFewShotAndKey) {
   ExpectNoKeyAnywhere(prompt.status());
 }
 
+TEST_F(ExpanderOpenAiTest, LearnedTasksAreNamedInExpandAndTheirPlansJoinTheExamples) {
+  int call = 0;
+  TestChatServer server([&](const RecordedRequest&, int) {
+    ++call;
+    if (call == 1) {
+      return CannedResponse::Completion(
+          R"j({"expanded": "Open the door, (Open)", "objects": ["door"], "actions": ["open"], "context": [], "task": "door-open"})j");
+    }
+    if (call == 2) {
+      return CannedResponse::Completion(
+          R"j({"expanded": "Open the door, (Open)", "objects": ["door"], "actions": ["open"], "task": "door-opening"})j");
+    }
+    return CannedResponse::Completion(R"j({"steps": [{"primitive": "move", "entity": "handle", "offset": [0, 0, 0.1]}]})j");
+  });
+  auto expander = MakeOk(Settings(server.endpoint()));
+  ASSERT_TRUE(expander);
+  PlanningKnowledge k;
+  k.tasks = {{"door-open", "door", "open the door"}, {"door-close", "door", "close the door"}};
+  PlanExample example;
+  example.task = k.tasks[1];
+  example.scene = DoorScene();
+  example.plan.steps = {PlanStep{"push", "handle", {0.1, 0, 0}, 1, 10, 0.01, 100, "push it shut"}};
+  k.examples = {example};
+  ASSERT_TRUE(expander->Learn(k).ok());
+
+  // the known tasks are listed and the reply's task is kept
+  auto prompt = expander->Expand("open the door");
+  ASSERT_TRUE(prompt.ok()) << prompt.status().ToString();
+  EXPECT_EQ(prompt->task, "door-open");
+  std::string system = server.requests()[0].Json()["messages"][0]["content"].get<std::string>();
+  EXPECT_THAT(system, HasSubstr("door-open: open the door;"));
+  EXPECT_THAT(system, HasSubstr("door-close: close the door;"));
+
+  // a task the host does not know is an invalid reply
+  auto unknown = expander->Expand("open the door");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_THAT(unknown.status().message(), HasSubstr("field 'task' names 'door-opening', not a known task"));
+
+  // the learned example's plan follows the handwritten ones
+  ASSERT_TRUE(expander->Plan(*prompt, DoorScene()).ok());
+  json messages = server.requests()[2].Json()["messages"];
+  ASSERT_EQ(messages.size(), 10u);
+  EXPECT_EQ(json::parse(messages[7]["content"].get<std::string>())["instruction"], "close the door");
+  EXPECT_EQ(json::parse(messages[8]["content"].get<std::string>())["steps"][0]["purpose"], "push it shut");
+}
+
 TEST_F(ExpanderOpenAiTest, SeedIsSentAndJsonModeCanBeTurnedOff) {
   TestChatServer server([](const RecordedRequest&, int) { return CannedResponse::Completion(kGoodExpansion); });
   auto expander = MakeOk(Settings(server.endpoint(), "seed = 7\njson_mode = false\n"));

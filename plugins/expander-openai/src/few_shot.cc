@@ -46,7 +46,7 @@ std::string PlanSystemPrompt() {
          "\"\" for an absolute target, \"offset\": [dx, dy, dz] in metres, \"gripper\": from -1 "
          "(open) to 1 (closed), held during the step, \"gain\": a number > 0 (action = gain * "
          "(target - hand)), \"tolerance\": metres, the step ends when the hand is this close to "
-         "the target, \"max_steps\": control steps after which the step ends anyway}, ...], "
+         "the target, \"max_steps\": control steps after which the step ends anyway, \"purpose\": optionally, why the step is there (\"clear the wall\")}, ...], "
          "\"rationale\": one sentence on how the plan follows from the scene}. Use only entity "
          "names that appear in the scene.";
 }
@@ -123,8 +123,14 @@ Expected<std::vector<FewShotExample>> LoadExamplesFile(const std::string& path) 
 }
 
 std::vector<ChatMessage> ExpandMessages(const std::vector<FewShotExample>& examples,
-                                        const std::string& instruction) {
-  std::vector<ChatMessage> messages = {{"system", kExpandSystemPrompt}};
+                                        const std::vector<KnownTask>& tasks, const std::string& instruction) {
+  std::string system = kExpandSystemPrompt;
+  if (!tasks.empty()) {
+    system += " Also add \"task\": the name of the known task the description asks for, or \"\" if it is "
+              "none of them. The known tasks (name: description):";
+    for (const KnownTask& t : tasks) system += " " + t.name + ": " + t.instruction + ";";
+  }
+  std::vector<ChatMessage> messages = {{"system", system}};
   for (const FewShotExample& e : examples) {
     messages.push_back({"user", e.expansion.instruction});
     messages.push_back({"assistant", Dump(ExpansionToJson(e.expansion))});
@@ -148,6 +154,16 @@ std::vector<ChatMessage> PlanMessages(const std::vector<FewShotExample>& example
   }
   messages.push_back({"user", request(prompt, scene_description)});
   return messages;
+}
+
+FewShotExample ExampleOf(const PlanExample& example) {
+  FewShotExample e;
+  e.expansion.instruction = example.task.instruction;
+  e.expansion.text = example.task.instruction;
+  e.expansion.task = example.task.name;
+  e.scene = DescribeScene(example.scene);
+  e.plan = example.plan;
+  return e;
 }
 
 }  // namespace demogen::expander_openai

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "chat_client.h"
+#include "demogen/prompt_expander.h"
 #include "demogen/status.h"
 #include "demogen/types.h"
 
@@ -32,9 +33,15 @@ Expected<std::vector<FewShotExample>> ParseExamples(const std::vector<std::strin
 /// Reads a JSON file holding an array of example objects (the `examples_file` key).
 Expected<std::vector<FewShotExample>> LoadExamplesFile(const std::string& path);
 
-/// The messages of an Expand request: system prompt, the examples, then `instruction`.
+/// The messages of an Expand request: system prompt, the examples, then `instruction`. With
+/// known tasks (PromptExpander::Learn) the system prompt lists them and asks for the name of
+/// the one the instruction means in a "task" field.
 std::vector<ChatMessage> ExpandMessages(const std::vector<FewShotExample>& examples,
-                                        const std::string& instruction);
+                                        const std::vector<KnownTask>& tasks, const std::string& instruction);
+
+/// A few-shot task the host shared (PromptExpander::Learn) as a plan example: its instruction
+/// as the expansion, its scene as the plugin describes scenes, its plan.
+FewShotExample ExampleOf(const PlanExample& example);
 
 /// The messages of a Plan request: system prompt, the examples that have a plan, then
 /// `prompt` in the scene `scene_description` (DescribeScene).

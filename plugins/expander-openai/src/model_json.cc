@@ -208,6 +208,11 @@ Expected<PlanStep> ParseStep(const json& step, size_t index, const std::set<std:
     }
     out.max_steps = static_cast<int>(v);
   }
+  auto purpose = step.find("purpose");
+  if (purpose != step.end() && !purpose->is_null()) {
+    if (!purpose->is_string()) return InvalidArgumentError(where + ".purpose must be a string, not " + TypeName(*purpose));
+    out.purpose = purpose->get<std::string>();
+  }
   return out;
 }
 
@@ -268,6 +273,11 @@ Expected<ExpandedPrompt> ParseExpansion(const json& object, const std::string& i
   DEMOGEN_RETURN_IF_ERROR(ReadStringList(object, "objects", true, true, &out.objects));
   DEMOGEN_RETURN_IF_ERROR(ReadStringList(object, "actions", true, true, &out.actions));
   DEMOGEN_RETURN_IF_ERROR(ReadStringList(object, "context", false, false, &out.context));
+  auto task = object.find("task");
+  if (task != object.end() && !task->is_null()) {
+    if (!task->is_string()) return InvalidArgumentError("field 'task' must be a string, not " + TypeName(*task));
+    out.task = task->get<std::string>();
+  }
   return out;
 }
 
@@ -312,6 +322,7 @@ json PlanToJson(const MotionPlan& plan) {
                      {"gain", s.gain},
                      {"tolerance", s.tolerance},
                      {"max_steps", s.max_steps}});
+    if (!s.purpose.empty()) steps.back()["purpose"] = s.purpose;
   }
   return {{"steps", steps}, {"rationale", plan.rationale}};
 }

@@ -6,6 +6,7 @@
 // scene (model_json.h) and reads a plan in demogen::PlanStep's vocabulary. Both replies are
 // validated field by field. Creating the plugin only reads its config and examples; the
 // server is contacted on the first call.
+#include <algorithm>
 #include <memory>
 #include <set>
 #include <string>
@@ -42,15 +43,27 @@ class OpenAiExpander final : public PromptExpander {
     return std::unique_ptr<OpenAiExpander>(new OpenAiExpander(host, std::move(config), std::move(*examples)));
   }
 
+  // the host's vocabulary (named in Expand requests) and few-shot plans (added to Plan requests)
+  Status Learn(const PlanningKnowledge& knowledge) override {
+    tasks_ = knowledge.tasks;
+    learned_.clear();
+    for (const PlanExample& e : knowledge.examples) learned_.push_back(ExampleOf(e));
+    return OkStatus();
+  }
+
   Expected<ExpandedPrompt> Expand(const std::string& instruction) override {
     DEMOGEN_RETURN_IF_ERROR(CheckInstruction(instruction));
-    DEMOGEN_ASSIGN_OR_RETURN(ChatReply reply, client_.Complete(ExpandMessages(examples_, instruction)));
+    DEMOGEN_ASSIGN_OR_RETURN(ChatReply reply, client_.Complete(ExpandMessages(examples_, tasks_, instruction)));
 
     // the reply must be a valid expansion
     auto object = ParseReplyObject(reply.content);
     if (!object.ok()) return ReplyError("expansion", object.status(), reply);
     auto prompt = ParseExpansion(*object, instruction);
     if (!prompt.ok()) return ReplyError("expansion", prompt.status(), reply);
+    if (!prompt->task.empty() &&
+        std::none_of(tasks_.begin(), tasks_.end(), [&](const KnownTask& t) { return t.name == prompt->task; })) {
+      return ReplyError("expansion", InvalidArgumentError("field 'task' names '" + prompt->task + "', not a known task"), reply);
+    }
     host_.logger().Debug("expanded: " + prompt->text);
     return prompt;
   }
@@ -63,7 +76,9 @@ class OpenAiExpander final : public PromptExpander {
       return InvalidArgumentError("scene '" + scene.name + "' has no bodies or sites to plan with");
     }
     nlohmann::json description = DescribeScene(scene);
-    DEMOGEN_ASSIGN_OR_RETURN(ChatReply reply, client_.Complete(PlanMessages(examples_, prompt, description)));
+    std::vector<FewShotExample> examples = examples_;
+    examples.insert(examples.end(), learned_.begin(), learned_.end());
+    DEMOGEN_ASSIGN_OR_RETURN(ChatReply reply, client_.Complete(PlanMessages(examples, prompt, description)));
 
     // the reply must be a valid plan over this scene's entities
     auto object = ParseReplyObject(reply.content);
@@ -106,7 +121,9 @@ class OpenAiExpander final : public PromptExpander {
   HostContext& host_;
   int max_instruction_chars_;
   std::string model_;
-  std::vector<FewShotExample> examples_;
+  std::vector<FewShotExample> examples_;  // the handwritten ones of the config
+  std::vector<KnownTask> tasks_;           // from Learn
+  std::vector<FewShotExample> learned_;    // the host's few-shot tasks, from Learn
   ChatClient client_;
 };
 
