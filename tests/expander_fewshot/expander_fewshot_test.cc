@@ -9,6 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "demogen/config.h"
 #include "demogen/core/host.h"
 #include "demogen/core/plugin_registry.h"
 #include "demogen/core/tasks/knowledge.h"
@@ -222,6 +223,26 @@ TEST_F(FewShotTest, AnAmbiguousSentenceNamesBothReadings) {
   auto p = expander_->Expand("slide the plate out of the cabinet");
   ASSERT_FALSE(p.ok());
   EXPECT_THAT(p.status().message(), HasSubstr("equally well"));
+}
+
+TEST_F(FewShotTest, ExamplesThatDisagreeOnWhatToEmphasiseAreRefused) {
+  auto info = registry_.Find("prompt_expander", "expander-fewshot");
+  ASSERT_TRUE(info.ok());
+  auto config = Config::Parse(
+      "examples = [\"open the door => open the door, (Open)\", \"close the drawer => close the drawer, (Close), (Drawer)\"]");
+  ASSERT_TRUE(config.ok());
+  auto e = core::CreatePlugin<PromptExpander>(registry_, **info, *config, std::make_shared<QuietHost>());
+  ASSERT_TRUE(e.ok()) << e.status().ToString();
+  auto k = BuildPlanningKnowledge(*suite_, {});
+  Status s = (*e)->Learn(*k);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("few-shot example \"open the door\" emphasises (open)"));
+
+  auto bad = Config::Parse("examples = [\"open the door, (Open)\"]");
+  ASSERT_TRUE(bad.ok());
+  auto refused = core::CreatePlugin<PromptExpander>(registry_, **info, *bad, std::make_shared<QuietHost>());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().message(), HasSubstr("has no \"=>\""));
 }
 
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {

@@ -94,8 +94,12 @@ class FewShotExpander final : public PromptExpander {
       }
     }
     for (const StyleExample& e : style_) {
+      // an example is checked when the vocabulary knows every word it emphasises
+      bool readable = std::all_of(e.emphasised.begin(), e.emphasised.end(), [&](const std::string& w) {
+        return lexicon.actions().count(w) || lexicon.objects().count(w) || lexicon.context().count(w);
+      });
       std::vector<std::string> got = Emphasis(lexicon.Read(e.instruction));
-      if (got != e.emphasised) {
+      if (readable && got != e.emphasised) {
         return InvalidArgumentError("few-shot example \"" + e.instruction + "\" emphasises (" + Join(e.emphasised, "), (") +
                                     ") but this vocabulary reads (" + Join(got, "), (") +
                                     "); fix the example or the synonyms so they agree");
@@ -185,5 +189,6 @@ class FewShotExpander final : public PromptExpander {
 
 DEMOGEN_PLUGIN(demogen::expander_fewshot::FewShotExpander, demogen::PromptExpander,
                demogen::expander_fewshot::FewShotExpanderConfig, "expander-fewshot", "0.1.0",
-               "Offline few-shot prompt expander and planner by analogy with the few-shot tasks (the default)", 0);
+               "Offline few-shot prompt expander and planner by analogy with the few-shot tasks (the default)",
+               DEMOGEN_PLUGIN_FLAG_DETERMINISTIC);
 DEMOGEN_PLUGIN_LIBRARY();

@@ -71,6 +71,7 @@ class Lexicon {
   const std::vector<TaskWords>& tasks() const { return tasks_; }
   const std::set<std::string>& objects() const { return objects_; }
   const std::set<std::string>& actions() const { return actions_; }
+  const std::set<std::string>& context() const { return context_; }
 
  private:
   struct Rule {

@@ -76,11 +76,38 @@ TEST_P(PromptExpanderConformance, PlanWithoutPromptOrSceneGivesAStatusOrAPlan) {
   ExpectNotThrown(plan.status(), "Plan");
 }
 
+// a vocabulary of two tasks, no examples: what a host shares before Expand
+PlanningKnowledge SmallVocabulary() {
+  PlanningKnowledge k;
+  k.tasks = {{"door-open", "door", "open the door"}, {"drawer-close", "drawer", "close the drawer"}};
+  return k;
+}
+
+TEST_P(PromptExpanderConformance, LearnedTasksAreTheOnlyTasksAnExpansionNames) {
+  auto expander = Make();
+  ASSERT_TRUE(expander);
+  Status learned = expander->Learn(SmallVocabulary());
+  ExpectNotThrown(learned, "Learn");
+  ASSERT_TRUE(learned.ok()) << "Learn refused a plain vocabulary: " << learned.ToString();
+  ASSERT_TRUE(expander->Learn(SmallVocabulary()).ok()) << "Learn must accept being called again";
+  auto result = expander->Expand("open the door");
+  if (!result.ok() && result.status().code() == StatusCode::kUnavailable) {
+    GTEST_SKIP() << "no server for a network plugin: " << result.status().ToString();
+  }
+  ExpectNotThrown(result.status(), "Expand");
+  if (result.ok()) {
+    EXPECT_EQ(result->instruction, "open the door");
+    EXPECT_TRUE(result->task.empty() || result->task == "door-open" || result->task == "drawer-close")
+        << "Expand named task '" << result->task << "', which the host never taught it";
+  }
+}
+
 TEST_P(PromptExpanderConformance, DeterministicExpandersRepeatThemselves) {
   if (!Deterministic()) GTEST_SKIP() << "the plugin does not declare DEMOGEN_PLUGIN_FLAG_DETERMINISTIC";
   auto a = Make();
   auto b = Make();
   ASSERT_TRUE(a && b);
+  ASSERT_TRUE(a->Learn(SmallVocabulary()).ok() && b->Learn(SmallVocabulary()).ok());
   const std::string instruction = "open the door";
   auto first = a->Expand(instruction);
   if (!first.ok() && first.status().code() == StatusCode::kUnavailable) {
@@ -101,6 +128,7 @@ TEST_P(PromptExpanderConformance, DeterministicExpandersRepeatThemselves) {
     EXPECT_EQ(first->objects, r->objects);
     EXPECT_EQ(first->actions, r->actions);
     EXPECT_EQ(first->context, r->context);
+    EXPECT_EQ(first->task, r->task);
   }
 }
 
