@@ -112,8 +112,12 @@ class GuardedDynamicsLabeler final : public DynamicsLabeler {
  public:
   GuardedDynamicsLabeler(std::shared_ptr<DynamicsLabeler> inner, std::string name)
       : inner_(std::move(inner)), name_(std::move(name)) {}
-  Status Train(const std::vector<Episode>& e) override { return GuardedStatus(name_, "Train", [&] { return inner_->Train(e); }); }
-  Expected<Labels> Label(const Video& v) override { return Guarded(name_, "Label", [&] { return inner_->Label(v); }); }
+  Status Train(const EpisodeSource& e, const EpisodeSource* v, TrainingMonitor& m) override {
+    return GuardedStatus(name_, "Train", [&] { return inner_->Train(e, v, m); });
+  }
+  Expected<Labels> Label(const Video& v, const std::string& meta) override {
+    return Guarded(name_, "Label", [&] { return inner_->Label(v, meta); });
+  }
   Status Save(const std::string& p) const override { return GuardedStatus(name_, "Save", [&] { return inner_->Save(p); }); }
   Status Load(const std::string& p) override { return GuardedStatus(name_, "Load", [&] { return inner_->Load(p); }); }
 
@@ -126,8 +130,8 @@ class GuardedPolicyLearner final : public PolicyLearner {
  public:
   GuardedPolicyLearner(std::shared_ptr<PolicyLearner> inner, std::string name)
       : inner_(std::move(inner)), name_(std::move(name)) {}
-  Status Train(const std::vector<Episode>& d, const std::vector<Episode>& v) override {
-    return GuardedStatus(name_, "Train", [&] { return inner_->Train(d, v); });
+  Status Train(const EpisodeSource& d, const EpisodeSource* v, TrainingMonitor& m) override {
+    return GuardedStatus(name_, "Train", [&] { return inner_->Train(d, v, m); });
   }
   Status BeginEpisode(const std::string& i) override {
     return GuardedStatus(name_, "BeginEpisode", [&] { return inner_->BeginEpisode(i); });

@@ -1,6 +1,7 @@
 // Key functions of the SDK's interfaces: their type information lives in this library.
 #include "demogen/dynamics_labeler.h"
 #include "demogen/host_context.h"
+#include "demogen/learning.h"
 #include "demogen/logger.h"
 #include "demogen/policy_learner.h"
 #include "demogen/prompt_expander.h"
@@ -17,6 +18,8 @@ VideoGenerator::~VideoGenerator() = default;
 DynamicsLabeler::~DynamicsLabeler() = default;
 PolicyLearner::~PolicyLearner() = default;
 HostContext::~HostContext() = default;
+EpisodeSource::~EpisodeSource() = default;
+TrainingMonitor::~TrainingMonitor() = default;
 Logger::~Logger() = default;
 
 namespace {

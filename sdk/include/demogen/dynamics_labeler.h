@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "demogen/export.h"
+#include "demogen/learning.h"
 #include "demogen/status.h"
 #include "demogen/types.h"
 
@@ -23,17 +24,21 @@ struct Labels {
 class DEMOGEN_API DynamicsLabeler {
  public:
   static constexpr std::string_view kKind = "dynamics_labeler";
-  static constexpr uint32_t kApiVersion = 1;
+  static constexpr uint32_t kApiVersion = 2;
 
   DynamicsLabeler(const DynamicsLabeler&) = delete;
   DynamicsLabeler& operator=(const DynamicsLabeler&) = delete;
   virtual ~DynamicsLabeler();
 
-  /// Trains on episodes that carry video, states and actions.
-  virtual Status Train(const std::vector<Episode>& episodes) = 0;
+  /// Trains on episodes that carry video, states and actions (the few-shot tasks' expert
+  /// episodes); `validation` (few-shot only; may be null) may drive early stopping. Progress
+  /// goes to `monitor`; returns OK when it asks to stop, keeping the best state so far.
+  virtual Status Train(const EpisodeSource& episodes, const EpisodeSource* validation, TrainingMonitor& monitor) = 0;
 
-  /// Labels one video. InvalidArgument for an empty video or frames of the wrong size.
-  virtual Expected<Labels> Label(const Video& video) = 0;
+  /// Labels one video. `metadata_json` is the generator's metadata for it ("" when none):
+  /// an oracle labeler reads recorded actions from it, a learned one ignores it.
+  /// InvalidArgument for an empty video or frames of the wrong size.
+  virtual Expected<Labels> Label(const Video& video, const std::string& metadata_json) = 0;
 
   /// Writes and reads a checkpoint. Load refuses a checkpoint of another architecture.
   virtual Status Save(const std::string& path) const = 0;

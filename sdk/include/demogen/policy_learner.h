@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "demogen/export.h"
+#include "demogen/learning.h"
 #include "demogen/status.h"
 #include "demogen/types.h"
 
@@ -17,14 +18,16 @@ inline namespace v1 {
 class DEMOGEN_API PolicyLearner {
  public:
   static constexpr std::string_view kKind = "policy_learner";
-  static constexpr uint32_t kApiVersion = 1;
+  static constexpr uint32_t kApiVersion = 2;
 
   PolicyLearner(const PolicyLearner&) = delete;
   PolicyLearner& operator=(const PolicyLearner&) = delete;
   virtual ~PolicyLearner();
 
-  /// Trains on `demos`; `validation` (few-shot tasks only) may drive early stopping.
-  virtual Status Train(const std::vector<Episode>& demos, const std::vector<Episode>& validation) = 0;
+  /// Trains on `demos`. `validation` (few-shot tasks only, never a task evaluated zero-shot;
+  /// may be null) may drive model selection and early stopping. Progress and loss curves go
+  /// to `monitor`; returns OK when `monitor` asks to stop, keeping the best state so far.
+  virtual Status Train(const EpisodeSource& demos, const EpisodeSource* validation, TrainingMonitor& monitor) = 0;
 
   /// Starts a new episode (clears any frame history).
   virtual Status BeginEpisode(const std::string& instruction) = 0;
