@@ -42,6 +42,41 @@ class DEMOGEN_API EpisodeSource {
   virtual Expected<Episode> Read(size_t index, bool with_video) const = 0;
 };
 
+/// Episodes held in memory: for small datasets, tests and tools. Copyable.
+class EpisodeList final : public EpisodeSource {
+ public:
+  EpisodeList() = default;
+  explicit EpisodeList(std::vector<Episode> episodes) : episodes_(std::move(episodes)) {}
+  size_t size() const override { return episodes_.size(); }
+  Expected<EpisodeInfo> Info(size_t index) const override {
+    if (index >= episodes_.size()) return OutOfRangeError("episode " + std::to_string(index) + " of " + std::to_string(episodes_.size()));
+    const Episode& e = episodes_[index];
+    EpisodeInfo info;
+    info.task = e.task;
+    info.seed = e.seed;
+    info.provenance = e.provenance;
+    info.length = e.actions.empty() ? (e.video.frames.empty() ? e.states.size() : e.video.frames.size() - 1) : e.actions.size();
+    info.has_actions = !e.actions.empty();
+    info.has_video = !e.video.frames.empty();
+    if (info.has_video) {
+      info.width = e.video.frames[0].width;
+      info.height = e.video.frames[0].height;
+    }
+    return info;
+  }
+  Expected<Episode> Read(size_t index, bool with_video) const override {
+    if (index >= episodes_.size()) return OutOfRangeError("episode " + std::to_string(index) + " of " + std::to_string(episodes_.size()));
+    Episode e = episodes_[index];
+    if (!with_video) e.video = Video{};
+    return e;
+  }
+  void push_back(Episode e) { episodes_.push_back(std::move(e)); }
+  const std::vector<Episode>& episodes() const { return episodes_; }
+
+ private:
+  std::vector<Episode> episodes_;
+};
+
 /// Named scalars of one report: {"loss", 0.12}, {"val_loss", 0.2}, {"samples_per_s", 900}.
 using Metrics = std::vector<std::pair<std::string, double>>;
 
