@@ -7,6 +7,7 @@ add_library(demogen_core SHARED
   src/paths.cc
   src/plugin_registry.cc
   src/progress.cc
+  src/training_monitor.cc
   src/run_config.cc
   src/run_dir.cc
   src/schema.cc

@@ -6,6 +6,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 add_library(demogen_data SHARED
   src/dataset_reader.cc
   src/dataset_writer.cc
+  src/episode_source.cc
   src/frames_file.cc
   src/hdf5_util.cc
   src/video_writer.cc)

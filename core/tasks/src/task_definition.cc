@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "demogen/core/text.h"
+#include "demogen/kinematics.h"
 #include "demogen/plan.h"
 
 namespace demogen::core::tasks {
@@ -321,12 +322,6 @@ class Reader {
   std::vector<std::string> errors_;
 };
 
-Quat Multiply(const Quat& a, const Quat& b) {
-  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
 
 Quat Normalised(Quat q) {
   double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);

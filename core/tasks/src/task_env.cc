@@ -4,16 +4,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "demogen/kinematics.h"
+
 namespace demogen::core::tasks {
 
 namespace {
-
-Quat Multiply(const Quat& a, const Quat& b) {
-  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
 
 // the task state of a readout, the observation site given by its index in Readout::sites
 TaskState StateOf(const Readout& readout, size_t obs_site, const Vec3& goal) {

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "demogen/kinematics.h"
 #include "demogen/plan.h"
 
 namespace demogen::expander_openai {
@@ -28,24 +29,7 @@ Quat Normalized(const Quat& q) {
   return {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
 }
 
-Quat Multiply(const Quat& a, const Quat& b) {
-  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
 
-Vec3 Rotate(const Quat& q, const Vec3& v) {
-  // v' = v + 2w (u x v) + 2 u x (u x v), u the vector part
-  Vec3 u{q[1], q[2], q[3]};
-  auto cross = [](const Vec3& a, const Vec3& b) {
-    return Vec3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-  };
-  Vec3 t = cross(u, v);
-  Vec3 tt = cross(u, t);
-  return {v[0] + 2 * (q[0] * t[0] + tt[0]), v[1] + 2 * (q[0] * t[1] + tt[1]),
-          v[2] + 2 * (q[0] * t[2] + tt[2])};
-}
 
 WorldPose Compose(const WorldPose& parent, const Pose& local) {
   WorldPose out;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "demogen/kinematics.h"
+
 namespace demogen::mujoco {
 namespace {
 
@@ -102,29 +104,10 @@ Quat Normalized(const Quat& q) {
   return {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
 }
 
-// a ⊗ b, both (w, x, y, z)
-Quat Multiply(const Quat& a, const Quat& b) {
-  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
-
-Vec3 Rotate(const Quat& q, const Vec3& v) {
-  // v' = v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z)
-  const Vec3 u{q[1], q[2], q[3]};
-  const Vec3 t{2 * (u[1] * v[2] - u[2] * v[1]), 2 * (u[2] * v[0] - u[0] * v[2]),
-               2 * (u[0] * v[1] - u[1] * v[0])};
-  return {v[0] + q[0] * t[0] + (u[1] * t[2] - u[2] * t[1]),
-          v[1] + q[0] * t[1] + (u[2] * t[0] - u[0] * t[2]),
-          v[2] + q[0] * t[2] + (u[0] * t[1] - u[1] * t[0])};
-}
-
-Pose Compose(const Pose& parent, const Pose& child) {
-  Pose out;
-  Vec3 r = Rotate(Normalized(parent.quat), child.pos);
-  out.pos = {parent.pos[0] + r[0], parent.pos[1] + r[1], parent.pos[2] + r[2]};
-  out.quat = Normalized(Multiply(Normalized(parent.quat), Normalized(child.quat)));
+// parent ⊗ child with both rotations normalised first (task files give rounded quaternions)
+Pose ComposeUnit(const Pose& parent, const Pose& child) {
+  Pose out = Compose(Pose{parent.pos, Normalized(parent.quat)}, Pose{child.pos, Normalized(child.quat)});
+  out.quat = Normalized(out.quat);
   return out;
 }
 
@@ -457,7 +440,7 @@ class MjcfWriter {
   // kinematic flavour: a mocap child of the world at the body's world pose
   void WriteKinematicBody(const Body& b) {
     Pose world = b.pose;
-    if (!b.parent.empty()) world = Compose(world_poses_.at(b.parent), b.pose);
+    if (!b.parent.empty()) world = ComposeUnit(world_poses_.at(b.parent), b.pose);
     world.quat = Normalized(world.quat);
     world_poses_[b.name] = world;
     w_.Open("body name=\"" + Escape(b.name) + "\" mocap=\"true\" pos=\"" + Vec(world.pos) +
