@@ -3,8 +3,10 @@ add_library(demogen_jobs SHARED
   src/builtin.cc
   src/camera_settings.cc
   src/collect_job.cc
+  src/eval_job.cc
   src/experts_job.cc
-  src/generate_job.cc)
+  src/generate_job.cc
+  src/train_job.cc)
 add_library(demogen::jobs ALIAS demogen_jobs)
 set_target_properties(demogen_jobs PROPERTIES OUTPUT_NAME demogen_jobs EXPORT_NAME jobs
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

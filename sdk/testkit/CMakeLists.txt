@@ -6,6 +6,8 @@ add_library(demogen_testkit OBJECT
   src/conformance.cc
   src/generic_suite.cc
   src/simulator_suite.cc
+  src/policy_learner_suite.cc
+  src/dynamics_labeler_suite.cc
   src/prompt_expander_suite.cc
   src/video_generator_suite.cc)
 add_library(demogen::testkit ALIAS demogen_testkit)

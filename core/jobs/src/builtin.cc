@@ -5,8 +5,10 @@
 
 #include "demogen/core/job.h"
 #include "collect_job.h"
+#include "eval_job.h"
 #include "experts_job.h"
 #include "generate_job.h"
+#include "train_job.h"
 
 namespace demogen::core {
 
@@ -16,6 +18,8 @@ void RegisterBuiltinJobs() {
     RegisterJob(ExpertsJob(), ExpertsSchema());
     RegisterJob(CollectJob(), CollectSchema());
     RegisterJob(GenerateJob(), GenerateSchema());
+    RegisterJob(TrainJob(), TrainSchema());
+    RegisterJob(EvalJob(), EvalSchema());
   });
 }
 

@@ -1,0 +1,313 @@
+// DatasetEpisodeSource on datasets the test writes with DatasetWriter (good and broken ones),
+// the few-shot validation split, and the host TrainingMonitor's metrics lines and stops.
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "demogen/core/data/dataset_writer.h"
+#include "demogen/core/data/episode_source.h"
+#include "demogen/core/run_dir.h"
+#include "demogen/core/training_monitor.h"
+
+namespace demogen::core::data {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+class Scratch {
+ public:
+  Scratch() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() / ("demogen-learning-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+Episode MakeEpisode(const std::string& task, int index, int steps, bool video) {
+  Episode e;
+  e.task = {task, task.substr(0, task.find('-')), "do " + task};
+  e.seed = static_cast<uint64_t>(index);
+  for (int t = 0; t < steps; ++t) {
+    std::vector<double> s(39);
+    for (int i = 0; i < 39; ++i) s[i] = index * 10.0 + t + 0.01 * i;
+    e.states.push_back(s);
+    e.actions.push_back({0.1 * (t % 5), -0.2, 0.05 * index, t % 2 ? 1.0 : -1.0});
+    e.rewards.push_back(-1.0 * t);
+    e.successes.push_back(t == steps - 1);
+    if (video) {
+      Image frame;
+      frame.width = 8;
+      frame.height = 6;
+      frame.pixels.assign(8 * 6 * 3, static_cast<uint8_t>(10 * index + t));
+      e.video.frames.push_back(frame);
+    }
+  }
+  return e;
+}
+
+// one dataset file of `per_task` episodes of each task, lengths 4 + i
+fs::path WriteDataset(const fs::path& path, const std::vector<std::string>& tasks, int per_task,
+                      const std::string& provenance = "expert", bool video = true) {
+  DatasetInfo info;
+  info.provenance = provenance;
+  info.fps = 80;
+  auto writer = DatasetWriter::Create(path, info);
+  EXPECT_TRUE(writer.ok()) << writer.status().ToString();
+  int index = 0;
+  for (const auto& task : tasks) {
+    for (int i = 0; i < per_task; ++i, ++index) {
+      auto demo = writer->Append(MakeEpisode(task, index, 4 + i, video), "agentview");
+      EXPECT_TRUE(demo.ok()) << demo.status().ToString();
+    }
+  }
+  EXPECT_TRUE(writer->Commit().ok());
+  return path;
+}
+
+// raw HDF5 edits, to make the broken files the source must refuse
+class RawFile {
+ public:
+  explicit RawFile(const fs::path& path) : id_(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)) {}
+  ~RawFile() {
+    if (id_ >= 0) H5Fclose(id_);
+  }
+  void Delete(const std::string& name) { ASSERT_GE(H5Ldelete(id_, name.c_str(), H5P_DEFAULT), 0) << name; }
+  void ReplaceVector(const std::string& name, hsize_t rows) {
+    Delete(name);
+    std::vector<double> values(rows, 1.0);
+    hid_t space = H5Screate_simple(1, &rows, nullptr);
+    hid_t set = H5Dcreate2(id_, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(set, 0);
+    ASSERT_GE(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+    H5Dclose(set);
+    H5Sclose(space);
+  }
+  void SetNan(const std::string& name, size_t index) {
+    hid_t set = H5Dopen2(id_, name.c_str(), H5P_DEFAULT);
+    hid_t space = H5Dget_space(set);
+    std::vector<double> values(H5Sget_simple_extent_npoints(space));
+    H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+    values[index] = std::numeric_limits<double>::quiet_NaN();
+    ASSERT_GE(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+    H5Sclose(space);
+    H5Dclose(set);
+  }
+
+ private:
+  hid_t id_;
+};
+
+TEST(DatasetEpisodeSourceTest, IndexesFilesAndReadsOneDemoAtATime) {
+  Scratch dir;
+  auto a = WriteDataset(dir / "a.hdf5", {"reach", "door-open"}, 3);
+  auto b = WriteDataset(dir / "b.hdf5", {"reach"}, 2, "generated+labeler-idm", /*video=*/false);
+  auto source = DatasetEpisodeSource::Open({a, b});
+  ASSERT_TRUE(source.ok()) << source.status().ToString();
+  ASSERT_EQ(source->size(), 8u);
+  auto info = source->Info(3);
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->task.name, "door-open");
+  EXPECT_EQ(info->task.instruction, "do door-open");
+  EXPECT_EQ(info->length, 4u);
+  EXPECT_TRUE(info->has_actions);
+  EXPECT_TRUE(info->has_video);
+  EXPECT_EQ(info->width, 8);
+  EXPECT_EQ(info->height, 6);
+  EXPECT_EQ(info->provenance, "expert");
+  EXPECT_EQ(source->Info(6)->provenance, "generated+labeler-idm");
+  EXPECT_FALSE(source->Info(6)->has_video);
+  EXPECT_EQ(source->Info(8).status().code(), StatusCode::kOutOfRange);
+
+  // arrays without and with frames
+  auto plain = source->Read(2, false);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  EXPECT_EQ(plain->actions.size(), 6u);
+  EXPECT_EQ(plain->states.size(), 6u);
+  EXPECT_DOUBLE_EQ(plain->states[1][2], 2 * 10.0 + 1 + 0.02);
+  EXPECT_DOUBLE_EQ(plain->actions[3][0], 0.3);
+  EXPECT_TRUE(plain->video.frames.empty());
+  auto framed = source->Read(2, true);
+  ASSERT_TRUE(framed.ok());
+  ASSERT_EQ(framed->video.frames.size(), 6u);
+  EXPECT_EQ(framed->video.frames[5].pixels[0], 10 * 2 + 5);
+  EXPECT_DOUBLE_EQ(framed->video.fps, 80);
+  EXPECT_TRUE(source->ValidateAll().ok());
+  EXPECT_THAT(source->Describe(7), HasSubstr("b.hdf5: demo_1"));
+}
+
+TEST(DatasetEpisodeSourceTest, FiltersTasksAndReadsFolders) {
+  Scratch dir;
+  fs::create_directories(dir / "datasets");
+  WriteDataset(dir / "datasets" / "reach.hdf5", {"reach"}, 2);
+  WriteDataset(dir / "datasets" / "door-open.hdf5", {"door-open"}, 3);
+  EpisodeSourceOptions options;
+  options.tasks = {"door-open"};
+  auto source = DatasetEpisodeSource::Open({dir / "datasets"}, options);
+  ASSERT_TRUE(source.ok()) << source.status().ToString();
+  ASSERT_EQ(source->size(), 3u);
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(source->Info(i)->task.name, "door-open");
+  EXPECT_EQ(source->files().size(), 2u);
+
+  options.tasks = {"window-open"};
+  auto none = DatasetEpisodeSource::Open({dir / "datasets"}, options);
+  EXPECT_EQ(none.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(none.status().message(), HasSubstr("they hold: door-open, reach"));
+
+  auto missing = DatasetEpisodeSource::Open({dir / "nope.hdf5"});
+  EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(missing.status().message(), HasSubstr("nope.hdf5: no such dataset file"));
+  fs::create_directories(dir / "empty");
+  EXPECT_THAT(DatasetEpisodeSource::Open({dir / "empty"}).status().message(), HasSubstr("holds no *.hdf5"));
+}
+
+TEST(DatasetEpisodeSourceTest, BrokenEpisodesAreInvalidArgumentNamingFileDemoAndKey) {
+  Scratch dir;
+  auto path = WriteDataset(dir / "broken.hdf5", {"reach"}, 4);
+  {
+    RawFile raw(path);
+    raw.SetNan("data/demo_1/actions", 2 * 4 + 3);       // row 2, column 3
+    raw.Delete("data/demo_2/rewards");                  // a missing key
+    raw.ReplaceVector("data/demo_3/dones", 3);          // 3 rows, 7 actions
+  }
+  auto source = DatasetEpisodeSource::Open({path});
+  ASSERT_TRUE(source.ok()) << source.status().ToString();
+  EXPECT_TRUE(source->Read(0, true).ok());
+  auto nan = source->Read(1, false);
+  EXPECT_EQ(nan.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(nan.status().message(), HasSubstr("broken.hdf5: demo_1: 'actions' row 2 column 3 is NaN"));
+  auto missing = source->Read(2, false);
+  EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(missing.status().message(), HasSubstr("broken.hdf5: demo_2: missing 'rewards'"));
+  auto short_dones = source->Read(3, false);
+  EXPECT_EQ(short_dones.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(short_dones.status().message(), HasSubstr("broken.hdf5: demo_3: 'dones' has 3 rows but 'actions' has 7"));
+  Status all = source->ValidateAll();
+  EXPECT_EQ(all.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(all.message(), HasSubstr("demo_1: 'actions' row 2 column 3 is NaN"));
+}
+
+TEST(DatasetEpisodeSourceTest, NanStateIsRefused) {
+  Scratch dir;
+  auto path = WriteDataset(dir / "nan-state.hdf5", {"reach"}, 1);
+  { RawFile(path).SetNan("data/demo_0/obs/state", 39 * 2 + 5); }
+  auto source = DatasetEpisodeSource::Open({path});
+  ASSERT_TRUE(source.ok());
+  auto read = source->Read(0, false);
+  EXPECT_EQ(read.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(read.status().message(), HasSubstr("nan-state.hdf5: demo_0: 'obs/state' row 2 column 5 is NaN"));
+}
+
+TEST(SplitValidationTest, HoldsOutTheLastExpertEpisodesOfFewShotTasksOnly) {
+  Scratch dir;
+  auto experts = WriteDataset(dir / "experts.hdf5", {"reach", "door-open", "drawer-open"}, 3);
+  auto one = WriteDataset(dir / "one.hdf5", {"window-open"}, 1);
+  auto generated = WriteDataset(dir / "gen.hdf5", {"door-close"}, 3, "generated+labeler-idm", false);
+  auto source = DatasetEpisodeSource::Open({experts, one, generated});
+  ASSERT_TRUE(source.ok());
+  ASSERT_EQ(source->size(), 13u);
+  auto split = SplitValidation(*source, 2, /*excluded_tasks=*/{"drawer-open"});
+  ASSERT_TRUE(split.ok()) << split.status().ToString();
+  // reach and door-open give their last 2; drawer-open is excluded, window-open has one
+  // episode only, door-close is generated
+  EXPECT_THAT(split->validation_tasks, ElementsAre("reach", "door-open"));
+  ASSERT_EQ(split->validation.size(), 4u);
+  EXPECT_EQ(split->train.size(), 9u);
+  std::vector<uint64_t> seeds;
+  for (size_t i = 0; i < split->validation.size(); ++i) seeds.push_back(split->validation.Info(i)->seed);
+  EXPECT_THAT(seeds, ElementsAre(1, 2, 4, 5));
+  // every validation task keeps training episodes
+  for (size_t i = 0; i < split->validation.size(); ++i) {
+    const std::string task = split->validation.Info(i)->task.name;
+    bool trained = false;
+    for (size_t j = 0; j < split->train.size(); ++j) trained = trained || split->train.Info(j)->task.name == task;
+    EXPECT_TRUE(trained) << task;
+  }
+  // the subsets read the same arrays
+  auto v = split->validation.Read(0, true);
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v->seed, 1u);
+  EXPECT_EQ(v->video.frames.size(), 5u);
+
+  auto none = SplitValidation(*source, 0);
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none->validation.size(), 0u);
+  EXPECT_EQ(none->train.size(), 13u);
+  EXPECT_FALSE(SplitValidation(*source, -1).ok());
+}
+
+TEST(HostTrainingMonitorTest, AppendsEveryReportToMetrics) {
+  Scratch dir;
+  auto run = RunDirectory::Create("", "", (dir / "run").string());
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  {
+    HostTrainingMonitor monitor(run->get());
+    monitor.Report(1, 3, {{"loss", 0.5}});
+    monitor.Report(2, 3, {{"loss", 0.25}, {"val_loss", std::numeric_limits<double>::quiet_NaN()}});
+    monitor.Report(3, 3, {{"loss", 0.125}, {"done", 7}});
+    EXPECT_EQ(monitor.reports(), 3);
+    EXPECT_EQ(monitor.last_done(), 3);
+    EXPECT_FALSE(monitor.StopRequested());
+    EXPECT_TRUE(monitor.write_status().ok());
+  }
+  std::ifstream in(dir / "run" / "metrics.jsonl");
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0]["event"], "train.report");
+  EXPECT_EQ(lines[0]["done"], 1);
+  EXPECT_EQ(lines[0]["total"], 3);
+  EXPECT_DOUBLE_EQ(lines[0]["loss"].get<double>(), 0.5);
+  EXPECT_TRUE(lines[1]["val_loss"].is_null()) << "a NaN must be written as null, JSON has no NaN";
+  EXPECT_EQ(lines[2]["done"], 3) << "a metric named like a field must not overwrite it";
+  EXPECT_EQ(lines[2]["metric.done"], 7);
+  EXPECT_GE(lines[2]["elapsed_s"].get<double>(), 0.0);
+}
+
+TEST(HostTrainingMonitorTest, StopsOnTheFirstInterruptAndOnTheTimeLimit) {
+  {
+    HostTrainingMonitor monitor(nullptr);
+    EXPECT_FALSE(monitor.StopRequested());
+    std::raise(SIGINT);  // the first Ctrl-C: a graceful stop, not the end of the process
+    EXPECT_TRUE(monitor.StopRequested());
+    EXPECT_EQ(monitor.stop_reason(), "interrupt");
+  }
+  {
+    // the handler is gone with the monitor; a new one starts without a stop
+    HostTrainingMonitor monitor(nullptr);
+    EXPECT_FALSE(monitor.StopRequested());
+    EXPECT_EQ(monitor.stop_reason(), "");
+  }
+  TrainingMonitorOptions options;
+  options.time_limit_s = 0.05;
+  options.handle_interrupt = false;
+  HostTrainingMonitor limited(nullptr, options);
+  EXPECT_FALSE(limited.StopRequested());
+  ::usleep(80 * 1000);
+  EXPECT_TRUE(limited.StopRequested());
+  EXPECT_EQ(limited.stop_reason(), "time limit");
+}
+
+}  // namespace
+}  // namespace demogen::core::data
