@@ -13,7 +13,7 @@ namespace demogen::policy_bc {
 BagOfWordsEncoder::BagOfWordsEncoder(Vocabulary vocabulary, int64_t dim)
     : vocabulary_(std::move(vocabulary)), dim_(dim) {
   bag_ = register_module(
-      "bag", torch::nn::EmbeddingBag(torch::nn::EmbeddingBagOptions(vocabulary_.size(), dim).mode(torch::kMean)));
+      "bag", torch::nn::EmbeddingBag(torch::nn::EmbeddingBagOptions(vocabulary_.size(), dim).mode(torch::kMean).padding_idx(0)));
 }
 
 torch::Tensor BagOfWordsEncoder::Embed(const std::vector<std::string>& instructions) {
@@ -24,8 +24,9 @@ torch::Tensor BagOfWordsEncoder::Embed(const std::vector<std::string>& instructi
     for (int64_t id : vocabulary_.Ids(s)) ids.push_back(id);
   }
   auto device = bag_->weight.device();
+  // copied: autograd keeps the indices for the backward pass
   auto to_tensor = [&](std::vector<int64_t>& v) {
-    return torch::from_blob(v.data(), {static_cast<int64_t>(v.size())}, torch::kInt64).to(device);
+    return torch::from_blob(v.data(), {static_cast<int64_t>(v.size())}, torch::kInt64).to(device, /*non_blocking=*/false, /*copy=*/true);
   };
   return bag_->forward(to_tensor(ids), to_tensor(offsets));
 }

@@ -36,7 +36,8 @@ class InstructionEncoder : public torch::nn::Module {
   virtual int64_t dim() const = 0;
 };
 
-/// Mean of learned word embeddings over the training vocabulary; unseen words are <unk>.
+/// Mean of learned word embeddings over the training vocabulary. Unseen words are <unk>, which
+/// is left out of the mean (padding_idx): a sentence of unseen words only embeds to zeros.
 class BagOfWordsEncoder final : public InstructionEncoder {
  public:
   BagOfWordsEncoder(Vocabulary vocabulary, int64_t dim);

@@ -11,7 +11,8 @@ namespace demogen::policy_bc {
 /// The lower-case words of a sentence: runs of letters and digits, everything else separates.
 std::vector<std::string> Tokenize(const std::string& sentence);
 
-/// Words to embedding rows. Row 0 is <unk>, which every word not seen in training maps to.
+/// Words to embedding rows. Row 0 is <unk>, which every word not seen in training maps to
+/// (the encoder leaves it out of its mean).
 /// Copyable.
 class Vocabulary {
  public:
