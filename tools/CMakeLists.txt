@@ -19,3 +19,8 @@ endif()
 add_executable(generation-table generation_table/generation_table.cc)
 target_link_libraries(generation-table PRIVATE demogen::core demogen::tasks)
 target_compile_definitions(generation-table PRIVATE DEMOGEN_PLUGIN_DIR="${DEMOGEN_PLUGIN_OUTPUT_DIR}")
+
+# idm-table: a trained dynamics labeler's action accuracy on held-out and zero-shot expert demos
+add_executable(idm-table idm_table/idm_table.cc)
+target_link_libraries(idm-table PRIVATE demogen::core demogen::jobs demogen::data demogen::tasks nlohmann_json::nlohmann_json)
+target_compile_definitions(idm-table PRIVATE DEMOGEN_PLUGIN_DIR="${DEMOGEN_PLUGIN_OUTPUT_DIR}")

@@ -9,6 +9,7 @@ add_library(demogen_data SHARED
   src/episode_source.cc
   src/frames_file.cc
   src/hdf5_util.cc
+  src/label_metrics.cc
   src/video_writer.cc)
 add_library(demogen::data ALIAS demogen_data)
 set_target_properties(demogen_data PROPERTIES

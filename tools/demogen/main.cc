@@ -255,6 +255,11 @@ void AddJobVerbs(CLI::App& app, std::vector<std::unique_ptr<VerbState>>* states,
     auto* verb = app.add_subcommand(job->name, job->doc);
     for (size_t i = 0; i < job->flags.size(); ++i) {
       const core::JobFlag& f = job->flags[i];
+      if (f.toggle) {
+        std::string* value = &state->values[i];
+        verb->add_flag_callback("--" + f.name, [value] { *value = "true"; }, f.help + "  (sets " + f.key + " = true)");
+        continue;
+      }
       verb->add_option(f.positional ? f.name : "--" + f.name, state->values[i], f.help + "  (sets " + f.key + ")");
     }
     verb->add_option("--config", state->base_config,

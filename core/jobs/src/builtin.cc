@@ -8,6 +8,7 @@
 #include "eval_job.h"
 #include "experts_job.h"
 #include "generate_job.h"
+#include "label_job.h"
 #include "train_job.h"
 
 namespace demogen::core {
@@ -20,6 +21,7 @@ void RegisterBuiltinJobs() {
     RegisterJob(GenerateJob(), GenerateSchema());
     RegisterJob(TrainJob(), TrainSchema());
     RegisterJob(EvalJob(), EvalSchema());
+    RegisterJob(LabelJob(), LabelSchema());
   });
 }
 

@@ -1,8 +1,10 @@
-// The train job: a PolicyLearner trained on robomimic HDF5 datasets (expert demos of the
-// few-shot tasks, labelled generated demos), with few-shot validation only.
+// The train job: a PolicyLearner (`--policy`, section [policy_learner]) or a DynamicsLabeler
+// (`--labeler`, section [dynamics_labeler]), exactly one, trained on robomimic HDF5 datasets
+// (expert demos of the few-shot tasks, labelled generated demos), with few-shot validation
+// only. A labeler trains on video: every training episode must have the train.camera frames.
 //
 // What it writes into the run directory:
-//   checkpoint               the path handed to PolicyLearner::Save (a file or a folder)
+//   checkpoint               the path handed to the learner's Save (a file or a folder)
 //   train.json               episodes, samples, tasks, validation tasks, wall time, peak RSS,
 //                            why training stopped, the last reported metrics
 //   metrics.jsonl            one "train.report" line per learner report
@@ -14,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -22,6 +25,7 @@
 #include "demogen/core/data/episode_source.h"
 #include "demogen/core/logging.h"
 #include "demogen/core/training_monitor.h"
+#include "demogen/dynamics_labeler.h"
 #include "demogen/policy_learner.h"
 #include "experts_job.h"
 
@@ -61,7 +65,7 @@ max = 100000
 
 [camera]
 type = "string"
-doc = "camera whose frames (obs/<camera>_image) a learner reading video is given"
+doc = "camera whose frames (obs/<camera>_image) a learner reading video is given (a dynamics labeler always reads them)"
 default = "agentview"
 
 [time_limit_s]
@@ -109,6 +113,60 @@ Expected<std::map<std::string, Counts>> CountByTask(const EpisodeSource& source)
   return out;
 }
 
+// the learner being trained: a policy or a dynamics labeler, behind one Train/Save
+struct Learner {
+  std::string kind;    // "policy_learner" or "dynamics_labeler"
+  std::string role;    // "policy" or "labeler", the key of train.json
+  const PluginInfo* plugin = nullptr;
+  std::function<Status(const EpisodeSource&, const EpisodeSource*, TrainingMonitor&)> train;
+  std::function<Status(const std::string&)> save;
+};
+
+// exactly one of [policy_learner] and [dynamics_labeler] is configured
+Status CheckOneLearner(const RunConfig& config) {
+  const bool policy = config.plugins.count(std::string(PolicyLearner::kKind)) != 0;
+  const bool labeler = config.plugins.count(std::string(DynamicsLabeler::kKind)) != 0;
+  if (policy && labeler) {
+    return InvalidArgumentError(
+        "train: both [policy_learner] (" + config.plugins.at(std::string(PolicyLearner::kKind)).info->name +
+        ") and [dynamics_labeler] (" + config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name +
+        ") are configured; a train run trains one of them. Fix: give --policy or --labeler, not both (or drop one "
+        "section from the config)");
+  }
+  if (!policy && !labeler) {
+    return InvalidArgumentError(
+        "train: nothing to train; give --policy NAME (a policy_learner, e.g. policy-bc) or --labeler NAME (a "
+        "dynamics_labeler, e.g. labeler-idm), or add a [policy_learner] or [dynamics_labeler] section");
+  }
+  return OkStatus();
+}
+
+template <typename Iface>
+Expected<Learner> MakeLearner(JobContext& context, std::string role) {
+  DEMOGEN_ASSIGN_OR_RETURN(std::shared_ptr<Iface> object, context.Create<Iface>());
+  Learner l;
+  l.kind = std::string(Iface::kKind);
+  l.role = std::move(role);
+  l.plugin = context.config().plugins.at(l.kind).info;
+  l.train = [object](const EpisodeSource& e, const EpisodeSource* v, TrainingMonitor& m) { return object->Train(e, v, m); };
+  l.save = [object](const std::string& path) { return object->Save(path); };
+  return l;
+}
+
+// a labeler learns from video: every episode must have the camera's frames
+Status CheckVideo(const data::DatasetEpisodeSource& source, const std::string& camera, const std::string& labeler) {
+  for (size_t i = 0; i < source.size(); ++i) {
+    DEMOGEN_ASSIGN_OR_RETURN(EpisodeInfo info, source.Info(i));
+    if (!info.has_video) {
+      return InvalidArgumentError(
+          source.Describe(i) + " has no 'obs/" + camera + "_image' frames, and the dynamics labeler " + labeler +
+          " trains on video. Fix: collect with images (collect.images = true, the default), or set train.camera "
+          "to the camera the datasets recorded");
+    }
+  }
+  return OkStatus();
+}
+
 }  // namespace
 
 Status RunTrainJob(JobContext& context) {
@@ -126,6 +184,8 @@ Status RunTrainJob(JobContext& context) {
   const int validation_episodes = static_cast<int>(*section.GetInt("validation_episodes"));
   const std::string camera = *section.GetString("camera");
   const double time_limit_s = *section.GetDouble("time_limit_s");
+  DEMOGEN_RETURN_IF_ERROR(CheckOneLearner(context.config()));
+  const bool labeler = context.config().plugins.count(std::string(DynamicsLabeler::kKind)) != 0;
 
   // the episodes, every one validated before training starts
   std::vector<fs::path> paths(dataset_names.begin(), dataset_names.end());
@@ -138,6 +198,10 @@ Status RunTrainJob(JobContext& context) {
   HostLog().Info("train: checking " + std::to_string(source.size()) + " episodes of " +
                  std::to_string(source.files().size()) + " dataset files");
   DEMOGEN_RETURN_IF_ERROR(source.ValidateAll());
+  if (labeler) {
+    const std::string name = context.config().plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
+    DEMOGEN_RETURN_IF_ERROR(CheckVideo(source, camera, name));
+  }
 
   // zero-shot leakage: no expert episode of a task evaluated zero-shot
   const std::set<std::string> zero_shot_set(zero_shot.begin(), zero_shot.end());
@@ -162,8 +226,9 @@ Status RunTrainJob(JobContext& context) {
   }
   if (split.train.size() == 0) return InvalidArgumentError("train: no training episodes are left after the split");
 
-  DEMOGEN_ASSIGN_OR_RETURN(auto learner, context.Create<PolicyLearner>());
-  const PluginInfo& plugin = *context.config().plugins.at(std::string(PolicyLearner::kKind)).info;
+  DEMOGEN_ASSIGN_OR_RETURN(Learner learner, labeler ? MakeLearner<DynamicsLabeler>(context, "labeler")
+                                                     : MakeLearner<PolicyLearner>(context, "policy"));
+  const PluginInfo& plugin = *learner.plugin;
   int64_t train_samples = 0, valid_samples = 0;
   for (const auto& [t, c] : train_counts) train_samples += c.samples;
   for (const auto& [t, c] : valid_counts) valid_samples += c.samples;
@@ -177,11 +242,11 @@ Status RunTrainJob(JobContext& context) {
   monitor_options.time_limit_s = time_limit_s;
   HostTrainingMonitor monitor(&context.run_dir(), monitor_options);
   const auto train_start = std::chrono::steady_clock::now();
-  Status trained = learner->Train(split.train, split.validation.size() ? &split.validation : nullptr, monitor);
+  Status trained = learner.train(split.train, split.validation.size() ? &split.validation : nullptr, monitor);
   const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - train_start).count();
   if (!trained.ok()) return trained;
   const std::string checkpoint = context.run_dir().File("checkpoint");
-  DEMOGEN_RETURN_IF_ERROR(learner->Save(checkpoint));
+  DEMOGEN_RETURN_IF_ERROR(learner.save(checkpoint));
 
   // the summary
   ordered_json tasks = ordered_json::object();
@@ -201,7 +266,9 @@ Status RunTrainJob(JobContext& context) {
   const std::string stop_reason = monitor.stop_reason();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   ordered_json summary = {
-      {"policy", {{"plugin", plugin.name}, {"version", plugin.version}, {"library", plugin.library_path}}},
+      {learner.role, {{"plugin", plugin.name}, {"version", plugin.version}, {"library", plugin.library_path}}},
+      {"kind", learner.kind},
+      {"camera", labeler ? ordered_json(camera) : ordered_json()},
       {"checkpoint", checkpoint},
       {"datasets", files},
       {"episodes", {{"train", split.train.size()}, {"validation", split.validation.size()}}},
@@ -232,12 +299,14 @@ Status RunTrainJob(JobContext& context) {
 Job TrainJob() {
   Job job;
   job.name = "train";
-  job.doc = "Train a policy learner on robomimic HDF5 datasets (few-shot validation only)";
-  job.required_kinds = {std::string(PolicyLearner::kKind)};
+  job.doc = "Train a policy learner or a dynamics labeler on robomimic HDF5 datasets (few-shot validation only)";
+  job.required_kinds = {};  // exactly one of policy_learner and dynamics_labeler, checked by the job
   job.run = RunTrainJob;
   job.default_config = "train.toml";
   job.flags = {
-      {"policy", "policy_learner.plugin", "policy learner plugin (policy-bc, ...)", false},
+      {"policy", "policy_learner.plugin", "policy learner plugin to train (policy-bc, ...)", false},
+      {"labeler", "dynamics_labeler.plugin", "dynamics labeler plugin to train instead (labeler-idm, ...)", false},
+      {"camera", "train.camera", "camera whose frames a labeler trains on (obs/<camera>_image)", false},
       {"datasets", "train.datasets", "comma-separated HDF5 files or folders of them", true},
       {"tasks", "train.tasks", "train on these tasks or sets only (fold1, door-group, ...)", true},
       {"zero-shot-tasks", "train.zero_shot_tasks", "tasks or sets evaluated zero-shot: their expert demos are refused", true},

@@ -53,6 +53,8 @@ struct JobFlag {
   /// An argument without a flag name, taken in order (`demogen generate "open the door"`);
   /// its value is always a string, set verbatim (quotes and commas included).
   bool positional = false;
+  /// A switch: `--oracle` without a value sets the key to true.
+  bool toggle = false;
 };
 
 /// A job: its section name (also the value of run.job), what it needs, and how it runs.

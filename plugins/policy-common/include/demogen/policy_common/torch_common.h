@@ -1,0 +1,27 @@
+// policy-common: the libtorch pieces every policy network shares: threads, the binned or
+// continuous action loss and its decoding.
+#pragma once
+
+#include <cstdint>
+
+#include <ATen/ATen.h>
+
+namespace demogen::policy_common {
+
+/// The training loss of actions [B, action_dim] in [-1, 1]: the mean squared error (the
+/// paper's L3) when bins == 0, else the cross-entropy of each dimension's bin among `bins`
+/// uniform bins over [-1, 1]; outputs are [B, action_dim] or [B, action_dim * bins].
+at::Tensor ActionLoss(const at::Tensor& outputs, const at::Tensor& actions, int64_t bins);
+
+/// Network outputs -> actions [B, action_dim] in [-1, 1] (bins: the centre of the likeliest).
+at::Tensor DecodeActions(const at::Tensor& outputs, int64_t bins);
+
+/// Per-dimension bin indices of actions in [-1, 1], flattened: [B * action_dim].
+at::Tensor BinIndices(const at::Tensor& actions, int64_t bins);
+
+/// Sets libtorch's intra-op and inter-op threads and OpenBLAS's threads (to 1) the first time
+/// it is called in the process; later calls change nothing. Returns the intra-op threads in
+/// effect.
+int SetThreadsOnce(int threads);
+
+}  // namespace demogen::policy_common

@@ -1,0 +1,49 @@
+// policy-common: action loss and decoding, threads.
+#include "demogen/policy_common/torch_common.h"
+
+#include <dlfcn.h>
+
+#include <exception>
+#include <mutex>
+
+#include <ATen/Parallel.h>
+
+namespace demogen::policy_common {
+
+at::Tensor BinIndices(const at::Tensor& actions, int64_t bins) {
+  return at::round((actions.clamp(-1, 1) + 1) * (0.5 * static_cast<double>(bins - 1))).to(at::kLong).reshape({-1});
+}
+
+at::Tensor ActionLoss(const at::Tensor& outputs, const at::Tensor& actions, int64_t bins) {
+  if (bins == 0) return at::mse_loss(outputs, actions);
+  return at::cross_entropy_loss(outputs.reshape({-1, bins}), BinIndices(actions, bins));
+}
+
+at::Tensor DecodeActions(const at::Tensor& outputs, int64_t bins) {
+  if (bins == 0) return outputs.clamp(-1, 1);
+  auto best = outputs.reshape({outputs.size(0), -1, bins}).argmax(2).to(at::kFloat);
+  return best * (2.0 / static_cast<double>(bins - 1)) - 1.0;
+}
+
+int SetThreadsOnce(int threads) {
+  static std::once_flag once;
+  std::call_once(once, [threads] {
+    // OpenBLAS threads on top of torch's oversubscribe the cores; torch does not set them
+    for (const char* lib : {"libopenblas.so.0", "libblas.so.3"}) {
+      void* handle = dlopen(lib, RTLD_LAZY | RTLD_NOLOAD);
+      if (handle == nullptr) continue;
+      auto set = reinterpret_cast<void (*)(int)>(dlsym(handle, "openblas_set_num_threads"));
+      if (set != nullptr) set(1);
+      dlclose(handle);
+    }
+    at::set_num_threads(threads);
+    try {
+      at::set_num_interop_threads(threads);
+    } catch (const std::exception&) {
+      // the process already ran inter-op work (another torch user set it first)
+    }
+  });
+  return at::get_num_threads();
+}
+
+}  // namespace demogen::policy_common

@@ -1,0 +1,95 @@
+// policy-lcbc: the plugin's configuration, a plain struct with a Serialize visitor.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "demogen/config_struct.h"
+
+namespace demogen::policy_lcbc {
+
+/// Settings of the LCBC-like image policy: a CNN over the camera frame and learned word
+/// embeddings of the instruction, fused as tokens by a transformer encoder. Copyable.
+struct PolicyLcbcConfig {
+  // observation
+  std::string camera = "agentview";
+  int image_size = 64;
+  bool use_state = false;
+  // network
+  std::vector<int64_t> conv_channels = {16, 32, 64};
+  int model_dim = 64;
+  int layers = 2;
+  int heads = 4;
+  int feedforward_dim = 128;
+  int max_words = 16;
+  double dropout = 0.0;
+  int action_bins = 0;
+  // training
+  double learning_rate = 5e-4;
+  double weight_decay = 0.0;
+  int batch_size = 64;
+  int epochs = 20;
+  int max_steps = 0;
+  int patience = 3;
+  int report_every = 50;
+  int cache_mib = 1024;
+  int seed = 0;
+  int threads = 1;
+  std::string device = "cpu";
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(DEMOGEN_NVP(camera),
+             "Observation::images key of the frame Act reads (eval renders it with eval.images = true; "
+             "training reads the episodes' video, which train.camera selects)");
+    a->Visit(DEMOGEN_NVP(image_size),
+             "side in pixels of the square RGB input; every frame (training and Act) is resized to it, "
+             "whatever its size", Range{8, 1024});
+    a->Visit(DEMOGEN_NVP(use_state),
+             "also give the normalised 39-D state as one more token (LCBC is an image policy: false)");
+    a->Visit(DEMOGEN_NVP(conv_channels),
+             "channels of the image encoder's 3x3 stride-2 convolutions, one per layer; the last feature "
+             "map's cells (image_size / 2^layers per side) are the image tokens",
+             Range{1, 4096});
+    a->Visit(DEMOGEN_NVP(model_dim), "width of every token of the transformer encoder", Range{8, 4096});
+    a->Visit(DEMOGEN_NVP(layers), "transformer encoder layers", Range{1, 64});
+    a->Visit(DEMOGEN_NVP(heads), "attention heads (must divide model_dim)", Range{1, 64});
+    a->Visit(DEMOGEN_NVP(feedforward_dim), "hidden width of each encoder layer's feed-forward block", Range{1, 65536});
+    a->Visit(DEMOGEN_NVP(max_words), "instruction tokens kept (the first max_words words)", Range{1, 512});
+    a->Visit(DEMOGEN_NVP(dropout),
+             "dropout inside the encoder layers; 0 keeps training deterministic given the seed", Range{0, 0.9});
+    a->Visit(DEMOGEN_NVP(action_bins),
+             "0: continuous actions, the paper's L3 loss (mean squared error); N >= 2: each of the 4 action "
+             "dimensions is classified into N uniform bins over [-1, 1] with cross-entropy and decoded to "
+             "the bin centre (the paper's baselines: 256, the authors' code: 3)",
+             Range{0, 4096});
+    a->Visit(DEMOGEN_NVP(learning_rate), "Adam learning rate", Range{1e-7, 1.0});
+    a->Visit(DEMOGEN_NVP(weight_decay), "decoupled weight decay (AdamW); 0 = plain Adam", Range{0, 1});
+    a->Visit(DEMOGEN_NVP(batch_size), "frame-action pairs per optimiser step", Range{1, 1 << 20});
+    a->Visit(DEMOGEN_NVP(epochs), "passes over the training pairs", Range{1, 1000000});
+    a->Visit(DEMOGEN_NVP(max_steps), "most optimiser steps over all epochs; 0 = no limit beyond `epochs`",
+             Range{0, 1e9});
+    a->Visit(DEMOGEN_NVP(patience),
+             "early stopping: epochs without a lower validation loss before training ends (only with a "
+             "validation set; the best validation weights are kept); 0 = never stop early",
+             Range{0, 1000000});
+    a->Visit(DEMOGEN_NVP(report_every), "optimiser steps between reports of loss and samples/s", Range{1, 1000000});
+    a->Visit(DEMOGEN_NVP(cache_mib),
+             "most MiB of resized uint8 frames held in memory; training and validation data that fit are "
+             "read once, larger data is streamed every epoch in shuffled chunks of this size (the "
+             "shuffle then mixes frames within a chunk)",
+             Range{1, 1 << 20});
+    a->Visit(DEMOGEN_NVP(seed), "seed of weight initialisation and shuffling", Range{0, 2147483647});
+    a->Visit(DEMOGEN_NVP(threads),
+             "intra-op threads of libtorch, set once per process (the first policy created decides; "
+             "inter-op threads are set to the same). Keep 1 and run with OPENBLAS_NUM_THREADS=1: on few "
+             "cores more threads make training slower, and the plugin is deterministic only with 1",
+             Range{1, 256});
+    a->Visit(DEMOGEN_NVP(device),
+             "where the network trains and acts (\"cuda\" needs a CUDA build of libtorch and a GPU)",
+             Choices{{"cpu", "cuda"}});
+  }
+};
+
+}  // namespace demogen::policy_lcbc

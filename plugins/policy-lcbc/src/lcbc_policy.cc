@@ -1,0 +1,587 @@
+// policy-lcbc: the LCBC-like image policy (the PolicyLearner kind): camera frame + instruction
+// (+ optionally the 39-D state) -> action, fused by a transformer encoder.
+//
+// Train plans the episodes from their Info (length, video), then reads them with video,
+// resizes each frame once to image_size and keeps the uint8 frames: all of them when they fit
+// in cache_mib, else a shuffled chunk at a time, re-read every epoch. It fits the action with
+// Adam, validates after every epoch and keeps the best weights. The checkpoint is a directory
+// with a JSON header (shape, vocabulary, image size, normalisation) and the weights.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "demogen/plugin.h"
+#include "demogen/policy_common/frames.h"
+#include "demogen/policy_common/torch_common.h"
+#include "demogen/policy_common/vocabulary.h"
+#include "demogen/policy_learner.h"
+#include "lcbc_checkpoint.h"
+#include "lcbc_config.h"
+#include "lcbc_net.h"
+
+namespace demogen::policy_lcbc {
+namespace {
+
+using policy_common::Vocabulary;
+
+constexpr const char* kPluginVersion = "0.1.0";
+constexpr int64_t kActionDim = 4;
+
+// one training episode, known from its Info before it is read
+struct EpisodeRef {
+  size_t index = 0;
+  int64_t pairs = 0;
+  int64_t instruction = 0;  // row of the instruction list
+};
+
+// the episodes of a source that have actions, and every instruction
+struct EpisodePlan {
+  std::vector<EpisodeRef> episodes;
+  int64_t pairs = 0;
+};
+
+// frame-action pairs of some episodes, in memory (CPU)
+struct Chunk {
+  torch::Tensor images;       // [N, 3, S, S] uint8
+  torch::Tensor states;       // [N, state_dim] float, normalised (undefined without use_state)
+  torch::Tensor actions;      // [N, 4] float
+  torch::Tensor instruction;  // [N] int64
+  int64_t size = 0;
+};
+
+std::string EpisodeName(const std::string& what, size_t i, const std::string& task) {
+  return what + " episode " + std::to_string(i) + (task.empty() ? "" : " (" + task + ")");
+}
+
+// episodes with actions must have video; `rows` maps instructions to rows (added in order)
+Expected<EpisodePlan> PlanEpisodes(const EpisodeSource& source, const std::string& what, std::map<std::string, int64_t>* rows,
+                            std::vector<std::string>* instructions) {
+  EpisodePlan plan;
+  for (size_t i = 0; i < source.size(); ++i) {
+    auto info = source.Info(i);
+    if (!info.ok()) return info.status().WithPrefix("policy-lcbc: " + what + " episode " + std::to_string(i));
+    if (!info->has_actions || info->length == 0) continue;
+    if (!info->has_video) {
+      return InvalidArgumentError("policy-lcbc: " + EpisodeName(what, i, info->task.name) +
+                                  " has no video frames, and policy-lcbc learns from images. Fix: collect with "
+                                  "collect.images = true and train on the camera it recorded (train.camera)");
+    }
+    auto [row, added] = rows->emplace(info->task.instruction, static_cast<int64_t>(instructions->size()));
+    if (added) instructions->push_back(info->task.instruction);
+    plan.episodes.push_back({i, static_cast<int64_t>(info->length), row->second});
+    plan.pairs += static_cast<int64_t>(info->length);
+  }
+  return plan;
+}
+
+// consecutive runs of `episodes` holding at most `budget` pairs each (at least one episode)
+std::vector<std::vector<EpisodeRef>> Group(const std::vector<EpisodeRef>& episodes, int64_t budget) {
+  std::vector<std::vector<EpisodeRef>> groups;
+  int64_t held = 0;
+  for (const EpisodeRef& e : episodes) {
+    if (groups.empty() || (held + e.pairs > budget && held > 0)) {
+      groups.emplace_back();
+      held = 0;
+    }
+    groups.back().push_back(e);
+    held += e.pairs;
+  }
+  return groups;
+}
+
+class LcbcPolicy final : public PolicyLearner {
+ public:
+  static Expected<std::unique_ptr<LcbcPolicy>> Create(HostContext& host, PolicyLcbcConfig config) {
+    if (config.action_bins == 1) {
+      return InvalidArgumentError("policy-lcbc: action_bins = 1 cannot express an action; use 0 (continuous) or >= 2");
+    }
+    if (config.conv_channels.empty()) {
+      return InvalidArgumentError("policy-lcbc: conv_channels is empty; give at least one convolution's channels");
+    }
+    if (config.model_dim % config.heads != 0) {
+      return InvalidArgumentError("policy-lcbc: heads = " + std::to_string(config.heads) + " does not divide model_dim = " +
+                                  std::to_string(config.model_dim));
+    }
+    if (config.camera.empty()) return InvalidArgumentError("policy-lcbc: camera is empty; name the camera Act reads (\"agentview\")");
+    if (config.device == "cuda" && !torch::cuda::is_available()) {
+      return UnavailableError("policy-lcbc: device = \"cuda\" but this libtorch sees no CUDA device; use device = \"cpu\"");
+    }
+    int threads = policy_common::SetThreadsOnce(config.threads);
+    if (threads != config.threads) {
+      host.logger().Warn("policy-lcbc: threads = " + std::to_string(config.threads) + " asked, but libtorch already runs " +
+                         std::to_string(threads) + " intra-op threads in this process (set once per process)");
+    }
+    return std::unique_ptr<LcbcPolicy>(new LcbcPolicy(host, std::move(config)));
+  }
+
+  Status Train(const EpisodeSource& demos, const EpisodeSource* validation, TrainingMonitor& monitor) override {
+    try {
+      return TrainImpl(demos, validation, monitor);
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      return InternalError("policy-lcbc: training failed in libtorch: " + what.substr(0, what.find('\n')));
+    }
+  }
+
+  Status BeginEpisode(const std::string& instruction) override {
+    // encoded at the first Act, by whatever network is loaded then
+    instruction_ = instruction;
+    begun_ = true;
+    episode_tokens_ = InstructionTokens{};
+    return OkStatus();
+  }
+
+  Expected<Action> Act(const Observation& observation) override {
+    if (!net_) return FailedPreconditionError("policy-lcbc: Act before Train or Load");
+    if (!begun_) return FailedPreconditionError("policy-lcbc: Act before BeginEpisode");
+    auto image = observation.images.find(config_.camera);
+    if (image == observation.images.end()) {
+      std::string have;
+      for (const auto& [name, frame] : observation.images) have += (have.empty() ? "" : ", ") + name;
+      return InvalidArgumentError("policy-lcbc: the observation has no image from camera '" + config_.camera + "' (it has " +
+                                  (have.empty() ? std::string("none") : have) +
+                                  "); policy-lcbc acts on images: evaluate with eval.images = true and eval.camera = '" +
+                                  config_.camera + "', or set camera to the one rendered");
+    }
+    const int64_t side = header_.image_size;
+    std::vector<uint8_t> planes(static_cast<size_t>(3 * side * side));
+    DEMOGEN_RETURN_IF_ERROR(policy_common::ResizeToPlanes(image->second, static_cast<int>(side), planes.data(),
+                                                          "policy-lcbc: the '" + config_.camera + "' image"));
+    std::vector<float> state;
+    if (header_.use_state) {
+      const auto& s = observation.state;
+      if (static_cast<int64_t>(s.size()) != header_.state_dim) {
+        return InvalidArgumentError("policy-lcbc: observation state has " + std::to_string(s.size()) +
+                                    " values; the policy was trained on " + std::to_string(header_.state_dim));
+      }
+      for (size_t i = 0; i < s.size(); ++i) {
+        if (!std::isfinite(s[i])) return InvalidArgumentError("policy-lcbc: observation state[" + std::to_string(i) + "] is not finite");
+        state.push_back(static_cast<float>((s[i] - header_.state_mean[i]) / header_.state_std[i]));
+      }
+    }
+    try {
+      torch::NoGradGuard no_grad;
+      if (!episode_tokens_.embeddings.defined()) {
+        net_->eval();
+        episode_tokens_ = net_->encoder().Encode({instruction_});
+      }
+      auto images = torch::from_blob(planes.data(), {1, 3, side, side}, torch::kUInt8).to(device_);
+      torch::Tensor states;
+      if (header_.use_state) states = torch::from_blob(state.data(), {1, header_.state_dim}, torch::kFloat32).to(device_);
+      auto outputs = net_->forward(images, states, episode_tokens_);
+      auto action = policy_common::DecodeActions(outputs, header_.action_bins).to(torch::kCPU).contiguous();
+      const float* a = action.data_ptr<float>();
+      Action out(static_cast<size_t>(kActionDim));
+      for (int64_t k = 0; k < kActionDim; ++k) out[k] = std::clamp(static_cast<double>(a[k]), -1.0, 1.0);
+      return out;
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      return InternalError("policy-lcbc: inference failed: " + what.substr(0, what.find('\n')));
+    }
+  }
+
+  Status Save(const std::string& path) const override {
+    if (!net_) return FailedPreconditionError("policy-lcbc: Save before Train or Load");
+    DEMOGEN_RETURN_IF_ERROR(WriteHeader(path, header_));
+    std::string weights = path + "/" + kWeightsFile;
+    try {
+      torch::serialize::OutputArchive archive;
+      net_->save(archive);
+      archive.save_to(weights);
+    } catch (const std::exception& e) {
+      return UnavailableError("policy-lcbc: cannot write " + weights + ": " + e.what());
+    }
+    return OkStatus();
+  }
+
+  Status Load(const std::string& path) override {
+    DEMOGEN_ASSIGN_OR_RETURN(CheckpointHeader h, ReadHeader(path));
+    if (h.architecture != kArchitectureName || h.version != kCheckpointVersion) {
+      return InvalidArgumentError("policy-lcbc: " + path + " holds a checkpoint of architecture '" + h.architecture + "' version " +
+                                  std::to_string(h.version) + "; this plugin reads '" + kArchitectureName + "' version " +
+                                  std::to_string(kCheckpointVersion));
+    }
+    // what the config promises about inputs and outputs must hold for the checkpoint
+    auto refuse = [&](const std::string& key, const std::string& found, const std::string& wanted) {
+      return InvalidArgumentError("policy-lcbc: " + path + " was trained with " + key + " = " + found + " but the config says " +
+                                  key + " = " + wanted + "; set " + key + " = " + found + " to load it");
+    };
+    if (h.action_bins != config_.action_bins) {
+      return refuse("action_bins", std::to_string(h.action_bins), std::to_string(config_.action_bins));
+    }
+    if (h.image_size != config_.image_size) {
+      return refuse("image_size", std::to_string(h.image_size), std::to_string(config_.image_size));
+    }
+    if (h.use_state != config_.use_state) {
+      return refuse("use_state", h.use_state ? "true" : "false", config_.use_state ? "true" : "false");
+    }
+    if (h.action_dim != kActionDim) {
+      return InvalidArgumentError("policy-lcbc: " + path + " has " + std::to_string(h.action_dim) + "-D actions; expected " +
+                                  std::to_string(kActionDim));
+    }
+    Vocabulary vocabulary;
+    if (!Vocabulary::FromWords(h.vocabulary, &vocabulary)) {
+      return InvalidArgumentError("policy-lcbc: " + path + "/" + kHeaderFile + ": the vocabulary must start with " +
+                                  Vocabulary::kUnknown + " and hold each word once");
+    }
+    if (h.conv_channels != config_.conv_channels || h.model_dim != config_.model_dim || h.layers != config_.layers ||
+        h.heads != config_.heads || h.feedforward_dim != config_.feedforward_dim || h.max_words != config_.max_words) {
+      host_.logger().Info("policy-lcbc: " + path + " has another network shape than the config (model_dim " +
+                          std::to_string(h.model_dim) + ", layers " + std::to_string(h.layers) +
+                          "); the checkpoint's shape is used, not the config's");
+    }
+    std::string weights = path + "/" + kWeightsFile;
+    try {
+      auto net = MakeNet(h, std::move(vocabulary));
+      torch::serialize::InputArchive archive;
+      archive.load_from(weights, device_);
+      net->load(archive);
+      net->eval();
+      net_ = std::move(net);
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      return DataLossError("policy-lcbc: cannot read the weights " + weights + " for the shape in " + kHeaderFile + ": " +
+                           what.substr(0, what.find('\n')));
+    }
+    header_ = std::move(h);
+    episode_tokens_ = InstructionTokens{};
+    return OkStatus();
+  }
+
+ private:
+  LcbcPolicy(HostContext& host, PolicyLcbcConfig config)
+      : host_(host), config_(std::move(config)), device_(config_.device == "cuda" ? torch::kCUDA : torch::kCPU) {}
+
+  std::shared_ptr<LcbcNet> MakeNet(const CheckpointHeader& h, Vocabulary vocabulary) const {
+    LcbcArchitecture a;
+    a.image_size = h.image_size;
+    a.conv_channels = h.conv_channels;
+    a.model_dim = h.model_dim;
+    a.layers = h.layers;
+    a.heads = h.heads;
+    a.feedforward_dim = h.feedforward_dim;
+    a.max_words = h.max_words;
+    a.state_dim = h.state_dim;
+    a.action_dim = h.action_dim;
+    a.action_bins = h.action_bins;
+    a.dropout = config_.dropout;
+    auto encoder = std::make_shared<WordTokenEncoder>(std::move(vocabulary), h.model_dim, h.max_words);
+    auto net = std::make_shared<LcbcNet>(a, std::move(encoder));
+    InitParameters(*net, static_cast<uint64_t>(config_.seed));
+    net->to(device_);
+    return net;
+  }
+
+  // reads the episodes with video into resized uint8 frames, states and actions
+  Expected<Chunk> ReadChunk(const EpisodeSource& source, const std::vector<EpisodeRef>& episodes, const std::string& what) const {
+    int64_t n = 0;
+    for (const EpisodeRef& e : episodes) n += e.pairs;
+    const int64_t side = header_.image_size, frame = 3 * side * side, sd = header_.state_dim;
+    Chunk c;
+    c.images = torch::empty({n, 3, side, side}, torch::kUInt8);
+    std::vector<float> states, actions;
+    std::vector<int64_t> instruction;
+    states.reserve(static_cast<size_t>(n * sd));
+    actions.reserve(static_cast<size_t>(n * kActionDim));
+    uint8_t* pixels = c.images.data_ptr<uint8_t>();
+    int64_t at = 0;
+    for (const EpisodeRef& ref : episodes) {
+      auto episode = source.Read(ref.index, /*with_video=*/true);
+      if (!episode.ok()) return episode.status().WithPrefix("policy-lcbc: " + what + " episode " + std::to_string(ref.index));
+      const Episode& e = *episode;
+      const std::string where = EpisodeName(what, ref.index, e.task.name);
+      if (static_cast<int64_t>(e.actions.size()) != ref.pairs || e.video.frames.size() < e.actions.size()) {
+        return InvalidArgumentError("policy-lcbc: " + where + " has " + std::to_string(e.actions.size()) + " actions and " +
+                                    std::to_string(e.video.frames.size()) + " frames; expected " + std::to_string(ref.pairs) +
+                                    " actions and a frame before each");
+      }
+      if (sd > 0 && e.states.size() < e.actions.size()) {
+        return InvalidArgumentError("policy-lcbc: " + where + " has " + std::to_string(e.states.size()) + " states for " +
+                                    std::to_string(e.actions.size()) + " actions");
+      }
+      for (size_t t = 0; t < e.actions.size(); ++t, ++at) {
+        const std::string step = where + " step " + std::to_string(t);
+        DEMOGEN_RETURN_IF_ERROR(policy_common::ResizeToPlanes(e.video.frames[t], static_cast<int>(side), pixels + at * frame,
+                                                              "policy-lcbc: the frame of " + step));
+        const Action& a = e.actions[t];
+        if (static_cast<int64_t>(a.size()) != kActionDim) {
+          return InvalidArgumentError("policy-lcbc: " + step + " has a " + std::to_string(a.size()) + "-D action; expected " +
+                                      std::to_string(kActionDim));
+        }
+        for (double x : a) {
+          if (!std::isfinite(x)) return InvalidArgumentError("policy-lcbc: " + step + " has a non-finite action");
+          actions.push_back(static_cast<float>(x));
+        }
+        if (sd > 0) {
+          const auto& s = e.states[t];
+          if (static_cast<int64_t>(s.size()) != sd) {
+            return InvalidArgumentError("policy-lcbc: " + step + " has a " + std::to_string(s.size()) + "-D state; expected " +
+                                        std::to_string(sd));
+          }
+          for (int64_t k = 0; k < sd; ++k) {
+            if (!std::isfinite(s[k])) return InvalidArgumentError("policy-lcbc: " + step + " has a non-finite state");
+            states.push_back(static_cast<float>((s[k] - header_.state_mean[k]) / header_.state_std[k]));
+          }
+        }
+        instruction.push_back(ref.instruction);
+      }
+    }
+    c.size = n;
+    c.actions = torch::from_blob(actions.data(), {n, kActionDim}, torch::kFloat32).clone();
+    c.instruction = torch::from_blob(instruction.data(), {n}, torch::kInt64).clone();
+    if (sd > 0) c.states = torch::from_blob(states.data(), {n, sd}, torch::kFloat32).clone();
+    return c;
+  }
+
+  // the state statistics of the training episodes (read without video)
+  Status StateStatistics(const EpisodeSource& source, const EpisodePlan& plan, CheckpointHeader* h) const {
+    std::vector<double> sum, sum_sq;
+    int64_t count = 0;
+    for (const EpisodeRef& ref : plan.episodes) {
+      auto episode = source.Read(ref.index, /*with_video=*/false);
+      if (!episode.ok()) return episode.status().WithPrefix("policy-lcbc: training episode " + std::to_string(ref.index));
+      for (size_t t = 0; t < episode->actions.size() && t < episode->states.size(); ++t) {
+        const auto& s = episode->states[t];
+        if (sum.empty()) sum.assign(s.size(), 0), sum_sq.assign(s.size(), 0);
+        if (s.size() != sum.size()) {
+          return InvalidArgumentError("policy-lcbc: " + EpisodeName("training", ref.index, episode->task.name) + " step " +
+                                      std::to_string(t) + " has a " + std::to_string(s.size()) + "-D state; expected " +
+                                      std::to_string(sum.size()));
+        }
+        for (size_t k = 0; k < s.size(); ++k) sum[k] += s[k], sum_sq[k] += s[k] * s[k];
+        ++count;
+      }
+    }
+    if (count == 0) return InvalidArgumentError("policy-lcbc: use_state = true but the training episodes hold no states");
+    h->state_dim = static_cast<int64_t>(sum.size());
+    for (size_t k = 0; k < sum.size(); ++k) {
+      double mean = sum[k] / count, var = std::max(0.0, sum_sq[k] / count - mean * mean);
+      double sd = std::sqrt(var);
+      h->state_mean.push_back(mean);
+      h->state_std.push_back(sd < 1e-6 || !std::isfinite(sd) ? 1.0 : sd);  // constant dimensions are left unscaled
+    }
+    return OkStatus();
+  }
+
+  // mean loss over chunks, without gradients
+  double Evaluate(LcbcNet& net, const Chunk& data, const std::vector<std::string>& instructions, double* sum, int64_t* count) {
+    torch::NoGradGuard no_grad;
+    net.eval();
+    auto tokens = net.encoder().Encode(instructions);
+    const int64_t chunk = 256;
+    for (int64_t start = 0; start < data.size; start += chunk) {
+      int64_t n = std::min(chunk, data.size - start);
+      auto out = net.forward(data.images.narrow(0, start, n).to(device_),
+                             data.states.defined() ? data.states.narrow(0, start, n).to(device_) : torch::Tensor(),
+                             SelectRows(tokens, data.instruction.narrow(0, start, n).to(device_)));
+      *sum += policy_common::ActionLoss(out, data.actions.narrow(0, start, n).to(device_), header_.action_bins).item<double>() *
+              static_cast<double>(n);
+      *count += n;
+    }
+    net.train();
+    return *sum / static_cast<double>(std::max<int64_t>(*count, 1));
+  }
+
+  Status TrainImpl(const EpisodeSource& demos, const EpisodeSource* validation, TrainingMonitor& monitor) {
+    // the episodes from their Info; instructions of training first (the vocabulary's)
+    std::map<std::string, int64_t> rows;
+    std::vector<std::string> instructions;
+    DEMOGEN_ASSIGN_OR_RETURN(EpisodePlan train, PlanEpisodes(demos, "training", &rows, &instructions));
+    if (train.pairs == 0) {
+      return InvalidArgumentError("policy-lcbc: the " + std::to_string(demos.size()) +
+                                  " training episodes hold no frame-action pairs (episodes without actions are skipped)");
+    }
+    const size_t training_instructions = instructions.size();
+    EpisodePlan val;
+    if (validation != nullptr && validation->size() > 0) {
+      DEMOGEN_ASSIGN_OR_RETURN(val, PlanEpisodes(*validation, "validation", &rows, &instructions));
+    }
+    const bool validate = val.pairs > 0;
+
+    CheckpointHeader h;
+    h.plugin_version = kPluginVersion;
+    h.image_size = config_.image_size;
+    h.use_state = config_.use_state;
+    h.max_words = config_.max_words;
+    h.conv_channels = config_.conv_channels;
+    h.model_dim = config_.model_dim;
+    h.layers = config_.layers;
+    h.heads = config_.heads;
+    h.feedforward_dim = config_.feedforward_dim;
+    h.action_dim = kActionDim;
+    h.action_bins = config_.action_bins;
+    if (config_.use_state) {
+      DEMOGEN_RETURN_IF_ERROR(StateStatistics(demos, train, &h));
+    }
+    Vocabulary vocabulary =
+        Vocabulary::Build(std::vector<std::string>(instructions.begin(), instructions.begin() + static_cast<long>(training_instructions)));
+    h.vocabulary = vocabulary.words();
+    header_ = h;
+
+    // what stays in memory: training frames if they fit the cache, validation frames if the rest does
+    const int64_t frame_bytes = 3 * int64_t{config_.image_size} * config_.image_size;
+    const int64_t budget = std::max<int64_t>(1, int64_t{config_.cache_mib} * 1024 * 1024 / frame_bytes);
+    const bool train_resident = train.pairs <= budget;
+    const bool val_resident = validate && (train_resident ? train.pairs : 0) + val.pairs <= budget;
+    Chunk train_data, val_data;
+    if (train_resident) {
+      DEMOGEN_ASSIGN_OR_RETURN(train_data, ReadChunk(demos, train.episodes, "training"));
+    }
+    if (val_resident) {
+      DEMOGEN_ASSIGN_OR_RETURN(val_data, ReadChunk(*validation, val.episodes, "validation"));
+    }
+
+    auto net = MakeNet(h, std::move(vocabulary));
+    net->train();
+    std::unique_ptr<torch::optim::Optimizer> optimizer;
+    if (config_.weight_decay > 0) {
+      optimizer = std::make_unique<torch::optim::AdamW>(
+          net->parameters(), torch::optim::AdamWOptions(config_.learning_rate).weight_decay(config_.weight_decay));
+    } else {
+      optimizer = std::make_unique<torch::optim::Adam>(net->parameters(), torch::optim::AdamOptions(config_.learning_rate));
+    }
+
+    const int64_t batch = std::min<int64_t>(config_.batch_size, train.pairs);
+    int64_t total = (train.pairs + batch - 1) / batch * config_.epochs;  // exact when resident
+    if (config_.max_steps > 0) total = std::min<int64_t>(total, config_.max_steps);
+    host_.logger().Info("policy-lcbc: " + std::to_string(train.pairs) + " pairs from " + std::to_string(train.episodes.size()) +
+                        " episodes, " + std::to_string(training_instructions) + " instructions, " +
+                        std::to_string(h.vocabulary.size()) + " words; " + std::to_string(val.pairs) + " validation pairs; " +
+                        std::to_string(config_.image_size) + "x" + std::to_string(config_.image_size) + " frames " +
+                        (train_resident ? "cached" : "streamed in chunks of " + std::to_string(budget)) + "; " +
+                        std::to_string(total) + " steps");
+
+    // the best weights by validation loss
+    std::vector<torch::Tensor> best;
+    double best_val = std::numeric_limits<double>::infinity();
+    auto keep_best = [&] {
+      torch::NoGradGuard no_grad;
+      best.clear();
+      for (const auto& p : net->parameters()) best.push_back(p.detach().clone());
+    };
+
+    std::mt19937_64 rng(static_cast<uint64_t>(config_.seed) ^ 0x9e3779b97f4a7c15ull);
+    int64_t step = 0, since_best = 0, window_samples = 0;
+    double window_loss = 0;
+    int window_steps = 0;
+    auto window_start = std::chrono::steady_clock::now();
+    bool stop = false;
+
+    // optimiser steps over one chunk in shuffled order
+    auto train_chunk = [&](const Chunk& data) {
+      std::vector<int64_t> order(static_cast<size_t>(data.size));
+      std::iota(order.begin(), order.end(), int64_t{0});
+      std::shuffle(order.begin(), order.end(), rng);
+      auto shuffled = torch::from_blob(order.data(), {data.size}, torch::kInt64).clone();
+      for (int64_t start = 0; start < data.size && step < total; start += batch) {
+        if (monitor.StopRequested()) {
+          stop = true;
+          return;
+        }
+        auto idx = shuffled.narrow(0, start, std::min(batch, data.size - start));
+        auto tokens = SelectRows(net->encoder().Encode(instructions), data.instruction.index_select(0, idx).to(device_));
+        auto images = data.images.index_select(0, idx).to(device_);
+        auto states = data.states.defined() ? data.states.index_select(0, idx).to(device_) : torch::Tensor();
+        auto loss = policy_common::ActionLoss(net->forward(images, states, tokens), data.actions.index_select(0, idx).to(device_),
+                                              h.action_bins);
+        optimizer->zero_grad();
+        loss.backward();
+        optimizer->step();
+        ++step;
+        window_loss += loss.item<double>();
+        window_samples += idx.size(0);
+        ++window_steps;
+        if (step % config_.report_every == 0 || step == total) {
+          double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start).count();
+          monitor.Report(step, total, {{"loss", window_loss / window_steps}, {"samples_per_s", window_samples / std::max(seconds, 1e-9)}});
+          window_loss = 0;
+          window_samples = 0;
+          window_steps = 0;
+          window_start = std::chrono::steady_clock::now();
+        }
+      }
+    };
+
+    for (int epoch = 0; epoch < config_.epochs && !stop && step < total; ++epoch) {
+      if (train_resident) {
+        train_chunk(train_data);
+      } else {
+        // a shuffled episode order, read a chunk at a time
+        std::vector<EpisodeRef> order = train.episodes;
+        std::shuffle(order.begin(), order.end(), rng);
+        for (const auto& group : Group(order, budget)) {
+          if (stop || step >= total) break;
+          DEMOGEN_ASSIGN_OR_RETURN(Chunk chunk, ReadChunk(demos, group, "training"));
+          train_chunk(chunk);
+        }
+      }
+      if (stop || !validate) continue;
+      // validation at the end of every complete epoch: keep the best, stop when it stalls
+      double sum = 0, val_loss = 0;
+      int64_t count = 0;
+      if (val_resident) {
+        val_loss = Evaluate(*net, val_data, instructions, &sum, &count);
+      } else {
+        for (const auto& group : Group(val.episodes, budget)) {
+          DEMOGEN_ASSIGN_OR_RETURN(Chunk chunk, ReadChunk(*validation, group, "validation"));
+          val_loss = Evaluate(*net, chunk, instructions, &sum, &count);
+        }
+      }
+      monitor.Report(step, total, {{"val_loss", val_loss}, {"epoch", epoch + 1}});
+      if (val_loss < best_val) {
+        best_val = val_loss;
+        since_best = 0;
+        keep_best();
+      } else if (config_.patience > 0 && ++since_best >= config_.patience) {
+        host_.logger().Info("policy-lcbc: early stop after epoch " + std::to_string(epoch + 1) + ", best val_loss " +
+                            std::to_string(best_val));
+        break;
+      }
+    }
+
+    // back to the best validated weights
+    if (!best.empty()) {
+      torch::NoGradGuard no_grad;
+      auto params = net->parameters();
+      for (size_t i = 0; i < params.size(); ++i) params[i].copy_(best[i]);
+      header_.best_val_loss = best_val;
+    }
+    header_.trained_steps = step;
+    net->eval();
+    net_ = std::move(net);
+    episode_tokens_ = InstructionTokens{};
+    if (window_steps > 0) monitor.Report(step, total, {{"loss", window_loss / window_steps}});
+    host_.logger().Info("policy-lcbc: trained " + std::to_string(step) + " steps" + (stop ? " (stop requested)" : "") +
+                        (best.empty() ? "" : ", best val_loss " + std::to_string(best_val)));
+    return OkStatus();
+  }
+
+  HostContext& host_;
+  PolicyLcbcConfig config_;
+  torch::Device device_;
+  CheckpointHeader header_;
+  std::shared_ptr<LcbcNet> net_;
+  std::string instruction_;  // of the current episode
+  bool begun_ = false;
+  InstructionTokens episode_tokens_;  // of instruction_ by net_, once computed
+};
+
+}  // namespace
+}  // namespace demogen::policy_lcbc
+
+DEMOGEN_PLUGIN(demogen::policy_lcbc::LcbcPolicy, demogen::PolicyLearner, demogen::policy_lcbc::PolicyLcbcConfig, "policy-lcbc",
+               "0.1.0",
+               "LCBC-like image policy: a CNN over the camera frame and learned word tokens of the instruction (plus "
+               "optionally the 39-D state) fused by a transformer encoder; continuous (MSE, the paper's L3) or binned "
+               "actions, libtorch",
+               DEMOGEN_PLUGIN_FLAG_DETERMINISTIC);
+DEMOGEN_PLUGIN_LIBRARY();

@@ -1,0 +1,21 @@
+# Labelling: `demogen train --labeler` on collected video (fixture and real labelers), the
+# `demogen label` job from a real `demogen generate` run (oracle ablation, refusals, a learned
+# labeler end to end), idm-table on it, and the shared labelling metrics on hand-computed cases.
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+demogen_add_test(label_metrics_test SOURCES label_metrics_test.cc LINK demogen::data)
+
+demogen_add_test(label_cli_test SOURCES label_cli_test.cc
+  LINK demogen::data nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+target_include_directories(label_cli_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+add_dependencies(label_cli_test demogen idm-table fixture-learners simulator-mujoco expander-fewshot generator-render
+  labeler-oracle)
+if(TARGET labeler-idm)
+  add_dependencies(label_cli_test labeler-idm)
+  target_compile_definitions(label_cli_test PRIVATE DEMOGEN_HAVE_LABELER_IDM=1)
+endif()
+target_compile_definitions(label_cli_test PRIVATE
+  DEMOGEN_CLI="$<TARGET_FILE:demogen>"
+  DEMOGEN_IDM_TABLE="$<TARGET_FILE:idm-table>"
+  DEMOGEN_FIXTURE_DIR="$<TARGET_FILE_DIR:fixture-learners>")
+set_tests_properties(${label_cli_test_TESTS} PROPERTIES TIMEOUT 600)
