@@ -72,7 +72,7 @@ double CppSamplesPerSecond(const Options& o) {
     int64_t start = (static_cast<int64_t>(i) * o.batch) % (o.pairs - o.batch + 1);
     auto idx = order.narrow(0, start, o.batch);
     auto emb = net->encoder().Embed(instructions).index_select(0, rows.index_select(0, idx));
-    auto loss = demogen::policy_bc::BcLoss(net->forward(states.index_select(0, idx), emb), actions.index_select(0, idx), o.bins);
+    auto loss = demogen::policy_bc::ActionLoss(net->forward(states.index_select(0, idx), emb), actions.index_select(0, idx), o.bins);
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();

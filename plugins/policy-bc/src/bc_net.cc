@@ -1,10 +1,7 @@
-// policy-bc: the network, its loss and decoding, initialisation and threads.
+// policy-bc: the instruction encoder, the network and its initialisation.
 #include "bc_net.h"
 
-#include <dlfcn.h>
-
 #include <cmath>
-#include <mutex>
 #include <random>
 #include <utility>
 
@@ -47,26 +44,6 @@ torch::Tensor BcNet::forward(const torch::Tensor& states, const torch::Tensor& e
   return mlp_->forward(torch::cat({states, embeddings}, 1));
 }
 
-namespace {
-
-// per-dimension bin indices of actions in [-1, 1]: [B * action_dim]
-torch::Tensor BinIndices(const torch::Tensor& actions, int64_t bins) {
-  return torch::round((actions.clamp(-1, 1) + 1) * (0.5 * static_cast<double>(bins - 1))).to(torch::kInt64).reshape({-1});
-}
-
-}  // namespace
-
-torch::Tensor BcLoss(const torch::Tensor& outputs, const torch::Tensor& actions, int64_t bins) {
-  if (bins == 0) return torch::mse_loss(outputs, actions);
-  return torch::nn::functional::cross_entropy(outputs.reshape({-1, bins}), BinIndices(actions, bins));
-}
-
-torch::Tensor DecodeActions(const torch::Tensor& outputs, int64_t bins) {
-  if (bins == 0) return outputs.clamp(-1, 1);
-  auto best = outputs.reshape({outputs.size(0), -1, bins}).argmax(2).to(torch::kFloat32);
-  return best * (2.0 / static_cast<double>(bins - 1)) - 1.0;
-}
-
 void InitParameters(torch::nn::Module& module, uint64_t seed) {
   std::mt19937_64 rng(seed);
   torch::NoGradGuard no_grad;
@@ -85,27 +62,6 @@ void InitParameters(torch::nn::Module& module, uint64_t seed) {
     }
     p.copy_(torch::from_blob(values.data(), p.sizes(), torch::kFloat32));
   }
-}
-
-int SetThreadsOnce(int threads) {
-  static std::once_flag once;
-  std::call_once(once, [threads] {
-    // OpenBLAS threads on top of torch's oversubscribe the cores; torch does not set them
-    for (const char* lib : {"libopenblas.so.0", "libblas.so.3"}) {
-      void* handle = dlopen(lib, RTLD_LAZY | RTLD_NOLOAD);
-      if (handle == nullptr) continue;
-      auto set = reinterpret_cast<void (*)(int)>(dlsym(handle, "openblas_set_num_threads"));
-      if (set != nullptr) set(1);
-      dlclose(handle);
-    }
-    at::set_num_threads(threads);
-    try {
-      at::set_num_interop_threads(threads);
-    } catch (const std::exception&) {
-      // the process already ran inter-op work (another torch user set it first)
-    }
-  });
-  return at::get_num_threads();
 }
 
 }  // namespace demogen::policy_bc

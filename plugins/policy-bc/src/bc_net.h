@@ -10,9 +10,13 @@
 
 #include <torch/torch.h>
 
-#include "vocabulary.h"
+#include "demogen/policy_common/torch_common.h"
+#include "demogen/policy_common/vocabulary.h"
 
 namespace demogen::policy_bc {
+
+using policy_common::Tokenize;
+using policy_common::Vocabulary;
 
 /// The shape of a network: everything needed to rebuild it before loading its weights.
 /// Copyable.
@@ -66,21 +70,15 @@ class BcNet final : public torch::nn::Module {
   torch::nn::Sequential mlp_;
 };
 
-/// The training loss: mean squared error to the actions (the paper's L3) when bins == 0,
-/// else cross-entropy of each dimension's bin. actions [B, action_dim] in [-1, 1].
-torch::Tensor BcLoss(const torch::Tensor& outputs, const torch::Tensor& actions, int64_t bins);
-
-/// Network outputs -> actions [B, action_dim] in [-1, 1] (bins: the centre of the likeliest).
-torch::Tensor DecodeActions(const torch::Tensor& outputs, int64_t bins);
+// the loss (MSE, the paper's L3, or per-dimension cross-entropy over bins), decoding and threads
+// are the policy plugins' shared ones (plugins/policy-common)
+using policy_common::ActionLoss;
+using policy_common::DecodeActions;
+using policy_common::SetThreadsOnce;
 
 /// Fills every parameter from a seeded std::mt19937_64 (PyTorch's default ranges: linear
 /// layers U(+-1/sqrt(fan_in)), embeddings N(0, 1)), so initialisation depends on the seed only,
 /// not on torch's process-wide generator.
 void InitParameters(torch::nn::Module& module, uint64_t seed);
-
-/// Sets libtorch's intra-op and inter-op threads and OpenBLAS's threads (to 1) the first time
-/// it is called in the process; later calls change nothing. Returns the intra-op threads in
-/// effect.
-int SetThreadsOnce(int threads);
 
 }  // namespace demogen::policy_bc

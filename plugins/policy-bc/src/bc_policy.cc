@@ -23,7 +23,6 @@
 #include "checkpoint.h"
 #include "demogen/plugin.h"
 #include "demogen/policy_learner.h"
-#include "vocabulary.h"
 
 namespace demogen::policy_bc {
 namespace {
@@ -246,7 +245,7 @@ class BcPolicy final : public PolicyLearner {
     for (int64_t start = 0; start < data.size; start += kChunk) {
       int64_t n = std::min(kChunk, data.size - start);
       auto out = net.forward(data.states.narrow(0, start, n), embeddings.index_select(0, data.instruction.narrow(0, start, n)));
-      sum += BcLoss(out, data.actions.narrow(0, start, n), header_.action_bins).item<double>() * static_cast<double>(n);
+      sum += ActionLoss(out, data.actions.narrow(0, start, n), header_.action_bins).item<double>() * static_cast<double>(n);
     }
     net.train();
     return sum / static_cast<double>(data.size);
@@ -337,7 +336,7 @@ class BcPolicy final : public PolicyLearner {
         // one optimiser step on a shuffled batch
         auto idx = epoch_order.narrow(0, start, std::min(batch, train.size - start));
         auto embeddings = net->encoder().Embed(train.instructions).index_select(0, train.instruction.index_select(0, idx));
-        auto loss = BcLoss(net->forward(train.states.index_select(0, idx), embeddings), train.actions.index_select(0, idx), h.action_bins);
+        auto loss = ActionLoss(net->forward(train.states.index_select(0, idx), embeddings), train.actions.index_select(0, idx), h.action_bins);
         optimizer->zero_grad();
         loss.backward();
         optimizer->step();
