@@ -1,18 +1,13 @@
 // policy-bc: reading and writing the checkpoint header.
 #include "checkpoint.h"
 
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+
+#include "demogen/policy_common/checkpoint_file.h"
 
 namespace demogen::policy_bc {
 
 Status WriteHeader(const std::string& dir, const CheckpointHeader& h) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return UnavailableError("policy-bc: cannot create checkpoint directory " + dir + ": " + ec.message());
   nlohmann::ordered_json j = {{"architecture", h.architecture},
                               {"version", h.version},
                               {"plugin_version", h.plugin_version},
@@ -27,27 +22,14 @@ Status WriteHeader(const std::string& dir, const CheckpointHeader& h) {
                               {"state_std", h.state_std},
                               {"trained_steps", h.trained_steps},
                               {"best_val_loss", h.best_val_loss}};
-  std::string path = dir + "/" + kHeaderFile;
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  out.close();
-  if (!out) return UnavailableError("policy-bc: cannot write " + path);
-  return OkStatus();
+  return policy_common::WriteCheckpointHeader("policy-bc", dir, kHeaderFile, j);
 }
 
 Expected<CheckpointHeader> ReadHeader(const std::string& dir) {
   std::string path = dir + "/" + kHeaderFile;
-  if (!std::filesystem::is_directory(dir)) {
-    return InvalidArgumentError("policy-bc: " + dir + " is not a policy-bc checkpoint (expected a directory holding " +
-                                kHeaderFile + " and " + kWeightsFile + ")");
-  }
-  std::ifstream in(path);
-  if (!in) return NotFoundError("policy-bc: no checkpoint header " + path);
-  std::stringstream text;
-  text << in.rdbuf();
+  DEMOGEN_ASSIGN_OR_RETURN(nlohmann::json j, policy_common::ReadCheckpointHeader("policy-bc", dir, kHeaderFile, kWeightsFile));
   CheckpointHeader h;
   try {
-    auto j = nlohmann::json::parse(text.str());
     h.architecture = j.at("architecture").get<std::string>();
     h.version = j.at("version").get<int>();
     if (h.architecture != kArchitectureName) return h;  // the caller names the mismatch
