@@ -10,6 +10,10 @@ demogen_add_test(label_cli_test SOURCES label_cli_test.cc
 target_include_directories(label_cli_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 add_dependencies(label_cli_test demogen idm-table fixture-learners simulator-mujoco expander-fewshot generator-render
   labeler-oracle)
+if(TARGET policy-bc)
+  add_dependencies(label_cli_test policy-bc)
+  target_compile_definitions(label_cli_test PRIVATE DEMOGEN_HAVE_POLICY_BC=1)
+endif()
 if(TARGET labeler-idm)
   add_dependencies(label_cli_test labeler-idm)
   target_compile_definitions(label_cli_test PRIVATE DEMOGEN_HAVE_LABELER_IDM=1)

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demogen/core/data/dataset_reader.h"
+#include "demogen/core/data/episode_source.h"
 
 namespace {
 
@@ -177,6 +178,25 @@ TEST_F(LabelCliTest, OracleAblationWritesTheRecordedActions) {
   EXPECT_EQ(label["provenance"], "generated+labeler-oracle (oracle ablation)");
   EXPECT_TRUE(label["labeler"]["oracle"].get<bool>());
   EXPECT_FALSE(label["labelled_states"].get<bool>());
+
+  // a learner sees no states in it: a state policy refuses it, naming the episode and the fix
+  auto source = demogen::core::data::DatasetEpisodeSource::Open({out / "dataset.hdf5"});
+  ASSERT_TRUE(source.ok()) << source.status().ToString();
+  ASSERT_EQ(source->size(), 2u);
+  EXPECT_FALSE(source->Info(0)->has_states);
+  auto read = source->Read(0, /*with_video=*/true);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_TRUE(read->states.empty());
+  EXPECT_EQ(read->video.frames.size(), read->actions.size());
+#ifdef DEMOGEN_HAVE_POLICY_BC
+  Result bc = Cli("train --policy policy-bc --datasets " + (out / "dataset.hdf5").string() + " --out " +
+                  Dir("bc-on-oracle").string());
+  EXPECT_NE(bc.code, 0) << bc.output;
+  EXPECT_THAT(bc.output, HasSubstr("(reach) has no states"));
+  EXPECT_THAT(bc.output, HasSubstr("labelled_states = \"none\""));
+  EXPECT_THAT(bc.output, HasSubstr("policy-bc learns from states"));
+  EXPECT_FALSE(fs::exists(Dir("bc-on-oracle") / "checkpoint"));
+#endif
 }
 
 TEST_F(LabelCliTest, LabelRefusesAnOracleWithoutTheFlagAndMissingStates) {

@@ -56,6 +56,8 @@ Expected<DatasetEpisodeSource> DatasetEpisodeSource::Open(const std::vector<fs::
       auto shared = std::make_shared<const DatasetReader>(std::move(*reader));
       const size_t file_index = source.files_.size();
       source.files_.push_back(shared);
+      const auto labelled = shared->attributes().find(std::string(kAttrLabelledStates));
+      const bool placeholder_states = labelled != shared->attributes().end() && labelled->second == "none";
       // index the demos from their attributes; arrays are read later, one demo at a time
       for (const std::string& demo : shared->demos()) {
         auto summary = shared->Summary(demo);
@@ -71,6 +73,7 @@ Expected<DatasetEpisodeSource> DatasetEpisodeSource::Open(const std::vector<fs::
         entry.info.provenance = summary->provenance;
         entry.info.length = static_cast<size_t>(std::max<int64_t>(0, summary->num_samples));
         entry.info.has_actions = true;
+        entry.info.has_states = !placeholder_states;
         if (std::find(summary->cameras.begin(), summary->cameras.end(), options.camera) != summary->cameras.end()) {
           auto shape = shared->Frames(demo, options.camera);
           if (!shape.ok()) return AsBadEpisode(shape.status());
@@ -120,7 +123,9 @@ Expected<Episode> DatasetEpisodeSource::Read(size_t index, bool with_video) cons
   if (!read.ok()) return AsBadEpisode(read.status());
   Episode episode = std::move(*read);
   const std::string where = Describe(index);
-  if (episode.states.size() != episode.actions.size()) {
+  // a dataset labelled without states holds a zero placeholder column: a learner sees no states
+  if (!entry.info.has_states) episode.states.clear();
+  if (entry.info.has_states && episode.states.size() != episode.actions.size()) {
     return InvalidArgumentError(where + ": 'obs/state' has " + std::to_string(episode.states.size()) +
                                 " rows but 'actions' has " + std::to_string(episode.actions.size()));
   }
@@ -136,7 +141,7 @@ Expected<Episode> DatasetEpisodeSource::Read(size_t index, bool with_video) cons
   if (with_video && entry.info.has_video) {
     auto shape = reader.Frames(entry.demo, camera_);
     if (!shape.ok()) return AsBadEpisode(shape.status());
-    if (shape->frames != static_cast<int64_t>(episode.states.size())) {
+    if (shape->frames != static_cast<int64_t>(episode.actions.size())) {
       return InvalidArgumentError(where + ": 'obs/" + ImageKey(camera_) + "' has " + std::to_string(shape->frames) +
                                   " frames but 'actions' has " + std::to_string(episode.actions.size()) + " rows");
     }

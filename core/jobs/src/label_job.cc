@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "demogen/core/data/dataset_layout.h"
 #include "demogen/core/data/dataset_writer.h"
 #include "demogen/core/data/frames_file.h"
 #include "demogen/core/host.h"
@@ -241,7 +242,7 @@ Status RunLabelJob(JobContext& context) {
                            " states for " + std::to_string(video.frames.size()) + " frames (expected one per frame)");
     }
     if (!writer) {
-      if (placeholder_states) info.attributes["labelled_states"] = "none";
+      if (placeholder_states) info.attributes[std::string(data::kAttrLabelledStates)] = "none";
       auto created = data::DatasetWriter::Create(dataset_path, info);
       if (!created.ok()) return created.status().WithPrefix("label: creating " + dataset_path.string());
       writer.emplace(std::move(*created));

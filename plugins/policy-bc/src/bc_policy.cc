@@ -55,6 +55,12 @@ Expected<Pairs> ReadPairs(const EpisodeSource& source, const std::string& what, 
     if (!episode.ok()) return episode.status().WithPrefix(what + " episode " + std::to_string(i));
     const Episode& e = *episode;
     auto where = [&] { return what + " episode " + std::to_string(i) + " (" + e.task.name + ")"; };
+    if (e.states.empty() && !e.actions.empty()) {
+      return InvalidArgumentError("policy-bc: " + where() + " has no states (its dataset was labelled without "
+                                  "them, labelled_states = \"none\"); policy-bc learns from states: label the "
+                                  "videos with a labeler that predicts states (labeler-idm), or train an image "
+                                  "policy on this dataset (policy-lcbc)");
+    }
     if (e.states.size() < e.actions.size()) {
       return InvalidArgumentError("policy-bc: " + where() + " has " + std::to_string(e.states.size()) +
                                   " states for " + std::to_string(e.actions.size()) + " actions");

@@ -304,6 +304,11 @@ class LcbcPolicy final : public PolicyLearner {
                                     std::to_string(e.video.frames.size()) + " frames; expected " + std::to_string(ref.pairs) +
                                     " actions and a frame before each");
       }
+      if (sd > 0 && e.states.empty() && !e.actions.empty()) {
+        return InvalidArgumentError("policy-lcbc: " + where + " has no states (its dataset was labelled without "
+                                    "them, labelled_states = \"none\"); set policy_learner.config.use_state = "
+                                    "false to train on its frames alone");
+      }
       if (sd > 0 && e.states.size() < e.actions.size()) {
         return InvalidArgumentError("policy-lcbc: " + where + " has " + std::to_string(e.states.size()) + " states for " +
                                     std::to_string(e.actions.size()) + " actions");
@@ -361,7 +366,9 @@ class LcbcPolicy final : public PolicyLearner {
         ++count;
       }
     }
-    if (count == 0) return InvalidArgumentError("policy-lcbc: use_state = true but the training episodes hold no states");
+    if (count == 0) return InvalidArgumentError("policy-lcbc: use_state = true but the training episodes hold no states (their "
+                                                "dataset was labelled without them, labelled_states = \"none\"); set "
+                                                "policy_learner.config.use_state = false to train on frames alone");
     h->state_dim = static_cast<int64_t>(sum.size());
     for (size_t k = 0; k < sum.size(); ++k) {
       double mean = sum[k] / count, var = std::max(0.0, sum_sq[k] / count - mean * mean);

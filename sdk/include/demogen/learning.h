@@ -28,6 +28,10 @@ struct EpisodeInfo {
   bool has_actions = false;
   bool has_video = false;
   int width = 0, height = 0;  // of the video frames, when it has one
+  /// false when the dataset was labelled without states (an oracle labelling for image
+  /// policies): Read then returns an empty Episode::states, and a learner that needs states
+  /// refuses the episode.
+  bool has_states = true;
 };
 
 /// Episodes read one at a time. Not thread-safe; the host's implementations validate each
@@ -58,6 +62,7 @@ class EpisodeList final : public EpisodeSource {
     info.length = e.actions.empty() ? (e.video.frames.empty() ? e.states.size() : e.video.frames.size() - 1) : e.actions.size();
     info.has_actions = !e.actions.empty();
     info.has_video = !e.video.frames.empty();
+    info.has_states = !e.states.empty() || e.actions.empty();
     if (info.has_video) {
       info.width = e.video.frames[0].width;
       info.height = e.video.frames[0].height;

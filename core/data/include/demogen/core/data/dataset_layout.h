@@ -44,6 +44,7 @@ inline constexpr std::string_view kAttrCreated = "created";
 inline constexpr std::string_view kAttrComplete = "complete";
 inline constexpr std::string_view kAttrContent = "content";        // root of a frames file: "frames"
 inline constexpr std::string_view kAttrNumFrames = "num_frames";   // a frames file's demo
+inline constexpr std::string_view kAttrLabelledStates = "labelled_states";  // "none": obs/state is a placeholder
 inline constexpr std::string_view kContentFrames = "frames";
 
 /// robomimic's EnvType values (robomimic/envs/env_base.py).
