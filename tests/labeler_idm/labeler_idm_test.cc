@@ -228,8 +228,9 @@ Trained& TrainedOnce() {
   return *trained;
 }
 
-TEST(LabelerIdmTest, LearnsVisibleActionsWellAboveChance) {
-  std::unique_ptr<Trained> trained = TrainOn(40, 4, "", "idm.ckpt");
+// trains with `overrides` on 40 synthetic episodes and checks held-out labels well above chance
+void ExpectLearnsVisibleActions(const std::string& overrides, const std::string& name) {
+  std::unique_ptr<Trained> trained = TrainOn(40, 4, overrides, name);
   ASSERT_NE(trained, nullptr);
   Trained& t = *trained;
   std::vector<Action> predicted, truth;
@@ -268,9 +269,31 @@ TEST(LabelerIdmTest, LearnsVisibleActionsWellAboveChance) {
   EXPECT_GT(t.monitor.reports, 0);
   EXPECT_GT(t.monitor.last_total, 0);
   EXPECT_LE(t.monitor.last_done, t.monitor.last_total);
-  for (const char* name : {"loss", "val_loss", "bin_accuracy", "val_bin_accuracy", "samples_per_s"}) {
-    EXPECT_TRUE(t.monitor.seen.count(name)) << name << " was never reported";
+  for (const char* metric : {"loss", "val_loss", "bin_accuracy", "val_bin_accuracy", "samples_per_s"}) {
+    EXPECT_TRUE(t.monitor.seen.count(metric)) << metric << " was never reported";
   }
+}
+
+TEST(LabelerIdmTest, LearnsVisibleActionsWellAboveChance) { ExpectLearnsVisibleActions("", "idm.ckpt"); }
+
+// the spatial soft-argmax encoder on (frame, next - frame) inputs learns them too, round-trips
+// its checkpoint, and a labeler configured with the other encoder or input refuses it
+TEST(LabelerIdmTest, KeypointEncoderOnMotionInputLearnsAndIsTellable) {
+  const std::string keypoints = "encoder = \"keypoints\"\nmotion_input = true\n";
+  ExpectLearnsVisibleActions(keypoints + "epochs = 6\n", "keypoints.ckpt");
+  const std::string checkpoint = TempPath("keypoints.ckpt");
+  auto same = MakeLabeler(keypoints);
+  ASSERT_TRUE(same.ok()) << same.status().ToString();
+  ASSERT_TRUE((*same)->Load(checkpoint).ok());
+  auto flatten = MakeLabeler("motion_input = true\n");
+  ASSERT_TRUE(flatten.ok());
+  Status s = (*flatten)->Load(checkpoint);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("encoder \"keypoints\""));
+  EXPECT_THAT(s.message(), HasSubstr("encoder \"flatten\""));
+  auto still = MakeLabeler("encoder = \"keypoints\"\n");
+  ASSERT_TRUE(still.ok());
+  EXPECT_THAT((*still)->Load(checkpoint).message(), HasSubstr("motion_input true"));
 }
 
 TEST(LabelerIdmTest, LabelsEveryTransitionAndFrameOfAnyLength) {

@@ -25,6 +25,8 @@ Status WriteCheckpoint(const std::string& path, const CheckpointHeader& h, const
       {"architecture",
        {{"name", a.name},
         {"image_size", a.image_size},
+        {"encoder", a.encoder},
+        {"motion_input", a.motion_input},
         {"conv_channels", a.conv_channels},
         {"model_dim", a.model_dim},
         {"layers", a.layers},
@@ -77,6 +79,9 @@ Expected<CheckpointFile> ReadCheckpoint(const std::string& path) {
     const nlohmann::json& a = json.at("architecture");
     h.architecture.name = a.at("name").get<std::string>();
     h.architecture.image_size = a.at("image_size").get<int>();
+    // checkpoints from before the encoder choice hold the flatten encoder on single frames
+    h.architecture.encoder = a.value("encoder", std::string("flatten"));
+    h.architecture.motion_input = a.value("motion_input", false);
     h.architecture.conv_channels = a.at("conv_channels").get<std::vector<int64_t>>();
     h.architecture.model_dim = a.at("model_dim").get<int>();
     h.architecture.layers = a.at("layers").get<int>();
@@ -124,6 +129,8 @@ Status CheckCompatible(const CheckpointHeader& expected, const CheckpointHeader&
   if (f.window != e.window) return differs("window", Text(f.window), Text(e.window));
   if (f.action_bins != e.action_bins) return differs("action_bins", Text(f.action_bins), Text(e.action_bins));
   if (f.image_size != e.image_size) return differs("image_size", Text(f.image_size), Text(e.image_size));
+  if (f.encoder != e.encoder) return differs("encoder", Text(f.encoder), Text(e.encoder));
+  if (f.motion_input != e.motion_input) return differs("motion_input", Text(f.motion_input), Text(e.motion_input));
   if (f.conv_channels != e.conv_channels) return differs("conv_channels", Text(f.conv_channels), Text(e.conv_channels));
   if (f.model_dim != e.model_dim) return differs("model_dim", Text(f.model_dim), Text(e.model_dim));
   if (f.layers != e.layers) return differs("layers", Text(f.layers), Text(e.layers));

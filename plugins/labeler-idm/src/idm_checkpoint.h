@@ -17,6 +17,8 @@ namespace demogen::labeler_idm {
 struct IdmArchitecture {
   std::string name = "edge-cnn-transformer-v1";
   int image_size = 64;
+  std::string encoder = "flatten";  // "flatten" or "keypoints" (spatial soft-argmax)
+  bool motion_input = false;        // each frame's input also holds the next frame's edges
   std::vector<int64_t> conv_channels;
   int model_dim = 128;
   int layers = 2;

@@ -23,6 +23,8 @@ struct IdmConfig {
   // the network
   int window = 12;
   int action_bins = 256;
+  std::string encoder = "flatten";
+  bool motion_input = false;
   std::vector<int64_t> conv_channels = {16, 32, 32};
   int model_dim = 128;
   int layers = 2;
@@ -65,6 +67,15 @@ struct IdmConfig {
              "bins per action dimension, uniform over [-1, 1], trained with cross-entropy (the paper: 256, "
              "the authors' code: 3); 0 = continuous actions trained with MSE",
              Range{0, 4096});
+    a->Visit(DEMOGEN_NVP(encoder),
+             "how the per-frame CNN's feature maps become the frame embedding: \"flatten\" (every position "
+             "its own weights) or \"keypoints\" (a spatial soft-argmax: each channel's expected image "
+             "position and its mean activation, so the embedding follows where things are, whatever the "
+             "scene; its last convolution keeps stride 1)",
+             Choices{{"flatten", "keypoints"}});
+    a->Visit(DEMOGEN_NVP(motion_input),
+             "each frame's input is two channels, its edge map and the next frame's minus it, so the CNN "
+             "sees the motion of every transition (the last frame's difference is zero)");
     a->Visit(DEMOGEN_NVP(conv_channels),
              "output channels of the per-frame CNN's stride-2 convolutions (5x5 first, 3x3 after)");
     a->Visit(DEMOGEN_NVP(model_dim), "width of the frame embedding and the transformer encoder", Range{8, 2048});

@@ -75,7 +75,7 @@ struct Window {
 // a batch on the device
 struct Batch {
   int64_t windows = 0;
-  torch::Tensor maps;           // [B * W, 1, S, S]
+  torch::Tensor maps;           // [B * W, C, S, S]: C = 2 (the frame, the next) with motion_input
   torch::Tensor padding;        // [B, W] bool
   torch::Tensor action_target;  // [B, W-1, A] long (bins) or float
   torch::Tensor action_valid;   // [B, W-1] bool
@@ -151,6 +151,8 @@ CheckpointHeader IdmLabeler::ExpectedHeader() const {
   IdmArchitecture& a = h.architecture;
   a.image_size = config_.image_size;
   a.conv_channels = config_.conv_channels;
+  a.encoder = config_.encoder;
+  a.motion_input = config_.motion_input;
   a.model_dim = config_.model_dim;
   a.layers = config_.layers;
   a.heads = config_.heads;
@@ -313,7 +315,8 @@ Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, siz
   const int64_t a = h.architecture.action_dims, sd = h.architecture.state_dims;
   const bool discrete = h.architecture.action_bins > 0;
   const size_t area = static_cast<size_t>(s * s);
-  std::vector<uint8_t> maps(static_cast<size_t>(b * w) * area, 0);
+  const int64_t c = h.architecture.motion_input ? 2 : 1;  // channels: the frame (and the next)
+  std::vector<uint8_t> maps(static_cast<size_t>(b * w * c) * area, 0);
   std::vector<uint8_t> padding(b * w, 1), action_valid(b * (w - 1), 0), state_valid(b * w, 0);
   std::vector<int64_t> bins(b * (w - 1) * a, 0);
   std::vector<float> values(b * (w - 1) * a, 0.f), states(b * w * std::max<int64_t>(sd, 1), 0.f);
@@ -324,9 +327,12 @@ Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, siz
     for (int64_t f = 0; f < w; ++f) {
       const size_t frame = win.start + f;
       if (frame >= p.frames) break;
-      uint8_t* dst = maps.data() + static_cast<size_t>(i * w + f) * area;
-      std::memcpy(dst, p.maps.data() + frame * area, area);
-      if (noise && config_.noise_amount > 0 && noisy(rng)) InjectNoise(dst, area, config_.noise_amount, rng);
+      for (int64_t k = 0; k < c; ++k) {
+        const size_t source = std::min(frame + static_cast<size_t>(k), p.frames - 1);
+        uint8_t* dst = maps.data() + static_cast<size_t>((i * w + f) * c + k) * area;
+        std::memcpy(dst, p.maps.data() + source * area, area);
+        if (noise && config_.noise_amount > 0 && noisy(rng)) InjectNoise(dst, area, config_.noise_amount, rng);
+      }
       padding[i * w + f] = 0;
       if (sd > 0 && p.has_state[frame]) {
         state_valid[i * w + f] = 1;
@@ -344,7 +350,7 @@ Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, siz
   auto bytes = torch::TensorOptions().dtype(torch::kUInt8);
   Batch out;
   out.windows = b;
-  out.maps = torch::from_blob(maps.data(), {b * w, 1, s, s}, bytes).to(device_).to(torch::kFloat).div_(255.0);
+  out.maps = torch::from_blob(maps.data(), {b * w, c, s, s}, bytes).to(device_).to(torch::kFloat).div_(255.0);
   out.padding = torch::from_blob(padding.data(), {b, w}, bytes).to(device_).to(torch::kBool);
   out.action_valid = torch::from_blob(action_valid.data(), {b, w - 1}, bytes).to(device_).to(torch::kBool);
   out.state_valid = torch::from_blob(state_valid.data(), {b, w}, bytes).to(device_).to(torch::kBool);
@@ -611,16 +617,21 @@ Expected<Labels> IdmLabeler::Label(const Video& video, const std::string&) {
   const int64_t frames = static_cast<int64_t>(video.frames.size()), w = a.window, s = a.image_size;
   const int64_t transitions = frames - 1, dims = a.action_dims;
 
-  // every frame embedded once
+  // every frame embedded once (with motion_input, next to the frame after it; the last one
+  // next to itself)
   std::vector<uint8_t> maps = EdgeMaps(video, {a.image_size, header_.canny_low, header_.canny_high});
+  const torch::Tensor all = torch::from_blob(maps.data(), {frames, 1, s, s}, torch::kUInt8);
   std::vector<torch::Tensor> chunks;
   constexpr int64_t kChunk = 256;
   for (int64_t from = 0; from < frames; from += kChunk) {
     const int64_t n = std::min(kChunk, frames - from);
-    torch::Tensor x = torch::from_blob(maps.data() + from * s * s, {n, 1, s, s}, torch::kUInt8)
-                          .to(device_, torch::kFloat)
-                          .div_(255.0);
-    chunks.push_back(net_->Embed(x));
+    torch::Tensor x = all.slice(0, from, from + n);
+    if (a.motion_input) {
+      torch::Tensor next = all.slice(0, std::min(from + 1, frames - 1), std::min(from + n + 1, frames));
+      if (next.size(0) < n) next = torch::cat({next, all.slice(0, frames - 1, frames)}, 0);
+      x = torch::cat({x, next}, 1);
+    }
+    chunks.push_back(net_->Embed(x.to(device_, torch::kFloat).div_(255.0)));
   }
   const torch::Tensor embeddings = torch::cat(chunks, 0);  // [F, D]
 
@@ -711,7 +722,8 @@ Status IdmLabeler::Load(const std::string& path) {
   net->eval();
   net_ = net;
   header_ = file.header;
-  host_.logger().Info("loaded " + path + " (" + file.header.architecture.name + ", window " +
+  host_.logger().Info("loaded " + path + " (" + file.header.architecture.name + ", " + file.header.architecture.encoder +
+                      " encoder" + (file.header.architecture.motion_input ? " on motion input" : "") + ", window " +
                       std::to_string(file.header.architecture.window) + ", " +
                       std::to_string(file.header.architecture.action_bins) + " action bins)");
   return OkStatus();

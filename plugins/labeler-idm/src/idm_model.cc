@@ -9,20 +9,32 @@ namespace demogen::labeler_idm {
 
 IdmNetImpl::IdmNetImpl(const IdmArchitecture& architecture, double dropout) : architecture_(architecture) {
   const IdmArchitecture& a = architecture_;
-  // per-frame CNN: stride-2 convolutions, 5x5 then 3x3, flattened (position matters: an
-  // action is where things moved) and projected to the model width
+  // per-frame CNN: stride-2 convolutions, 5x5 then 3x3 (the keypoint encoder's last one keeps
+  // stride 1, so its soft-argmax has a finer grid)
+  keypoints_ = a.encoder == "keypoints";
   encoder_ = torch::nn::Sequential();
-  int64_t channels = 1, side = a.image_size;
+  int64_t channels = a.motion_input ? 2 : 1, side = a.image_size;
   for (size_t i = 0; i < a.conv_channels.size(); ++i) {
     const int64_t kernel = i == 0 ? 5 : 3;
+    const int64_t stride = keypoints_ && i + 1 == a.conv_channels.size() ? 1 : 2;
     encoder_->push_back(torch::nn::Conv2d(
-        torch::nn::Conv2dOptions(channels, a.conv_channels[i], kernel).stride(2).padding(kernel / 2)));
+        torch::nn::Conv2dOptions(channels, a.conv_channels[i], kernel).stride(stride).padding(kernel / 2)));
     encoder_->push_back(torch::nn::ReLU());
     channels = a.conv_channels[i];
-    side = (side - 1) / 2 + 1;
+    if (stride == 2) side = (side - 1) / 2 + 1;
   }
-  encoder_->push_back(torch::nn::Flatten());
-  encoder_->push_back(torch::nn::Linear(channels * side * side, a.model_dim));
+  if (keypoints_) {
+    // a spatial soft-argmax: per channel its expected (x, y) over the grid and its mean
+    // activation, projected to the model width
+    grid_x_ = register_buffer("grid_x", torch::linspace(-1, 1, side).repeat({side}));
+    grid_y_ = register_buffer("grid_y", torch::linspace(-1, 1, side).repeat_interleave(side));
+    temperature_ = register_parameter("temperature", torch::ones({1}));
+    project_ = register_module("project", torch::nn::Linear(3 * channels, a.model_dim));
+  } else {
+    // flattened: every position its own weights
+    encoder_->push_back(torch::nn::Flatten());
+    encoder_->push_back(torch::nn::Linear(channels * side * side, a.model_dim));
+  }
   encoder_ = register_module("encoder", encoder_);
   embed_norm_ = register_module("embed_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({a.model_dim})));
   position_ = register_parameter("position", torch::randn({a.window, a.model_dim}) * 0.02);
@@ -41,7 +53,19 @@ IdmNetImpl::IdmNetImpl(const IdmArchitecture& architecture, double dropout) : ar
   if (a.state_dims > 0) state_head_ = register_module("state_head", torch::nn::Linear(a.model_dim, a.state_dims));
 }
 
-torch::Tensor IdmNetImpl::Embed(const torch::Tensor& maps) { return embed_norm_(encoder_->forward(maps)); }
+torch::Tensor IdmNetImpl::Embed(const torch::Tensor& maps) {
+  torch::Tensor x = maps;
+  // (this frame, the next) -> (this frame, the next minus this one)
+  if (architecture_.motion_input) x = torch::cat({maps.slice(1, 0, 1), maps.slice(1, 1, 2) - maps.slice(1, 0, 1)}, 1);
+  x = encoder_->forward(x);
+  if (keypoints_) {
+    torch::Tensor features = x.flatten(2);  // [N, C, H*W]
+    torch::Tensor attention = torch::softmax(features / temperature_.clamp_min(1e-2), -1);
+    torch::Tensor ex = (attention * grid_x_).sum(-1), ey = (attention * grid_y_).sum(-1);
+    x = project_(torch::cat({ex, ey, features.mean(-1)}, 1));
+  }
+  return embed_norm_(x);
+}
 
 IdmOutput IdmNetImpl::Predict(const torch::Tensor& embeddings, const torch::Tensor& padding) {
   const IdmArchitecture& a = architecture_;

@@ -26,7 +26,8 @@ class IdmNetImpl : public torch::nn::Module {
  public:
   explicit IdmNetImpl(const IdmArchitecture& architecture, double dropout);
 
-  /// Frame embeddings of edge maps `maps` [N, 1, S, S] scaled to [0, 1]: [N, model_dim].
+  /// Frame embeddings of edge maps `maps` [N, 1, S, S] scaled to [0, 1] ([N, 2, S, S] with
+  /// motion_input: each frame and the one after it): [N, model_dim].
   torch::Tensor Embed(const torch::Tensor& maps);
 
   /// Predictions for windows of frame embeddings [B, W, model_dim]; `padding` [B, W] bool is
@@ -37,7 +38,10 @@ class IdmNetImpl : public torch::nn::Module {
 
  private:
   IdmArchitecture architecture_;
+  bool keypoints_ = false;
   torch::nn::Sequential encoder_{nullptr};
+  torch::Tensor grid_x_, grid_y_, temperature_;  // the keypoint encoder's
+  torch::nn::Linear project_{nullptr};
   torch::nn::LayerNorm embed_norm_{nullptr};
   torch::Tensor position_;
   torch::nn::TransformerEncoder temporal_{nullptr};
