@@ -18,7 +18,14 @@ if(TARGET labeler-idm)
   add_dependencies(label_cli_test labeler-idm)
   target_compile_definitions(label_cli_test PRIVATE DEMOGEN_HAVE_LABELER_IDM=1)
 endif()
+# Debian's interpreter first: python3-h5py and python3-torch install into it
+find_program(DEMOGEN_LABEL_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT DEMOGEN_LABEL_PYTHON)
+  set(DEMOGEN_LABEL_PYTHON python3)
+endif()
 target_compile_definitions(label_cli_test PRIVATE
+  DEMOGEN_PYTHON3="${DEMOGEN_LABEL_PYTHON}"
+  DEMOGEN_IDM_BOUND="${PROJECT_SOURCE_DIR}/tools/idm_bound/idm_bound.py"
   DEMOGEN_CLI="$<TARGET_FILE:demogen>"
   DEMOGEN_IDM_TABLE="$<TARGET_FILE:idm-table>"
   DEMOGEN_FIXTURE_DIR="$<TARGET_FILE_DIR:fixture-learners>")

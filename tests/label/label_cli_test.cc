@@ -299,4 +299,25 @@ TEST_F(LabelCliTest, LearnedLabelerTrainsLabelsAndIsMeasured) {
 }
 #endif
 
+// the trajectory bound reads the same datasets, in idm-table's layout, and names what it cannot read
+TEST_F(LabelCliTest, IdmBoundMeasuresTheTrueTrajectoryOfTheDatasets) {
+  const std::string tool = std::string(DEMOGEN_PYTHON3) + " " + DEMOGEN_IDM_BOUND;
+  Result r = Shell(tool + " --train " + Datasets().string() + " --zero-shot " + Datasets().string() +
+                   " --held-out 1 --epochs 5 2>&1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("trained on 2 episodes of 1 tasks (998 transitions)"));
+  EXPECT_THAT(r.output, HasSubstr("x      y      z   grip   mean"));
+  // the zero-shot rows here are the training task's three episodes, two of them seen: well above
+  // the 1/3 of a guess over three bins
+  const size_t at = r.output.find("pooled                     zero-shot     3    1497 | ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const double mean = std::stod(r.output.substr(r.output.find('\n', at) - 6, 6));
+  EXPECT_GT(mean, 0.5) << r.output;
+  EXPECT_LE(mean, 1.0);
+
+  Result empty = Shell(tool + " --train " + Dir("nothing-here").string() + " --zero-shot " + Datasets().string() + " 2>&1");
+  EXPECT_NE(empty.code, 0);
+  EXPECT_THAT(empty.output, HasSubstr("nothing-here holds no *.hdf5 dataset"));
+}
+
 }  // namespace
