@@ -1,7 +1,10 @@
-// policy-common: action loss and decoding, threads.
+// policy-common: action loss and decoding, threads, the allocator.
 #include "demogen/policy_common/torch_common.h"
 
 #include <dlfcn.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <exception>
 #include <mutex>
@@ -44,6 +47,20 @@ int SetThreadsOnce(int threads) {
     }
   });
   return at::get_num_threads();
+}
+
+bool TuneAllocatorOnce() {
+#if defined(__GLIBC__)
+  static const bool tuned = [] {
+    // 32 MiB is glibc's largest mmap threshold on 64-bit systems
+    bool heap = mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1;
+    bool kept = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+    return heap && kept;
+  }();
+  return tuned;
+#else
+  return false;
+#endif
 }
 
 }  // namespace demogen::policy_common

@@ -1,5 +1,5 @@
-// policy-common: the libtorch pieces every policy network shares: threads, the binned or
-// continuous action loss and its decoding.
+// policy-common: the libtorch pieces every policy network shares: threads, the allocator, the
+// binned or continuous action loss and its decoding.
 #pragma once
 
 #include <cstdint>
@@ -23,5 +23,14 @@ at::Tensor BinIndices(const at::Tensor& actions, int64_t bins);
 /// it is called in the process; later calls change nothing. Returns the intra-op threads in
 /// effect.
 int SetThreadsOnce(int threads);
+
+/// Tunes glibc's allocator for training loops, the first time it is called in the process (later
+/// calls change nothing): blocks up to 32 MiB come from the heap rather than from fresh mmaps,
+/// and freed heap memory up to 1 GiB is kept for reuse rather than handed back to the system.
+/// By default glibc hands the heap's top back whenever a step frees its activations, so every
+/// optimiser step page-faults them in anew (2-4x slower steps on small CPU networks); the cost
+/// is that the process keeps its peak heap until it exits. Returns false where the allocator
+/// is not glibc's (nothing is changed).
+bool TuneAllocatorOnce();
 
 }  // namespace demogen::policy_common
