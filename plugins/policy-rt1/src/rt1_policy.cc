@@ -1,0 +1,542 @@
+// policy-rt1: an RT-1-like language-conditioned image policy (the PolicyLearner kind).
+//
+// The policy sees the last `history` frames of one camera. Train plans the episodes from their
+// Info (length, video), then reads them with video, resizes each frame once to image_size and
+// keeps the uint8 frames: all of them when they fit in cache_mib, else a shuffled chunk of
+// episodes at a time, re-read every epoch. Each action is one window (its frame and the
+// history - 1 before it, the episode's first frame repeated before its start), fitted with
+// cross-entropy over the action's bins by Adam; validation after every epoch keeps the best
+// weights. Act keeps the episode's frames (BeginEpisode clears them; the first frame is
+// repeated until the history is full). The checkpoint is a directory with a JSON header
+// (shape, vocabulary, image size and normalisation) and the weights.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <exception>
+#include <limits>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "demogen/plugin.h"
+#include "demogen/policy_common/frames.h"
+#include "demogen/policy_common/torch_common.h"
+#include "demogen/policy_common/vocabulary.h"
+#include "demogen/policy_learner.h"
+#include "rt1_checkpoint.h"
+#include "rt1_config.h"
+#include "rt1_net.h"
+
+namespace demogen::policy_rt1 {
+namespace {
+
+using policy_common::Vocabulary;
+
+constexpr const char* kPluginVersion = "0.1.0";
+constexpr int64_t kActionDim = 4;
+
+// one training episode, known from its Info before it is read
+struct EpisodeRef {
+  size_t index = 0;
+  int64_t windows = 0;      // actions, one window each
+  int64_t instruction = 0;  // row of the instruction list
+};
+
+// the episodes of a source that have actions
+struct EpisodePlan {
+  std::vector<EpisodeRef> episodes;
+  int64_t windows = 0;
+};
+
+// the windows of some episodes, in memory (CPU)
+struct Chunk {
+  torch::Tensor frames;       // [N, 3, S, S] uint8: the frame of every window's action
+  torch::Tensor history;      // [N, T] int64: rows of `frames` in each window, oldest first
+  torch::Tensor actions;      // [N, 4] float
+  torch::Tensor instruction;  // [N] int64
+  int64_t size = 0;
+};
+
+std::string EpisodeName(const std::string& what, size_t i, const std::string& task) {
+  return what + " episode " + std::to_string(i) + (task.empty() ? "" : " (" + task + ")");
+}
+
+// episodes with actions must have video; `rows` maps instructions to rows (added in order)
+Expected<EpisodePlan> PlanEpisodes(const EpisodeSource& source, const std::string& what, std::map<std::string, int64_t>* rows,
+                                   std::vector<std::string>* instructions) {
+  EpisodePlan plan;
+  for (size_t i = 0; i < source.size(); ++i) {
+    auto info = source.Info(i);
+    if (!info.ok()) return info.status().WithPrefix("policy-rt1: " + what + " episode " + std::to_string(i));
+    if (!info->has_actions || info->length == 0) continue;
+    if (!info->has_video) {
+      return InvalidArgumentError("policy-rt1: " + EpisodeName(what, i, info->task.name) +
+                                  " has no video frames, and policy-rt1 learns from images. Fix: collect with "
+                                  "collect.images = true and train on the camera it recorded (train.camera)");
+    }
+    auto [row, added] = rows->emplace(info->task.instruction, static_cast<int64_t>(instructions->size()));
+    if (added) instructions->push_back(info->task.instruction);
+    plan.episodes.push_back({i, static_cast<int64_t>(info->length), row->second});
+    plan.windows += static_cast<int64_t>(info->length);
+  }
+  return plan;
+}
+
+// consecutive runs of `episodes` holding at most `budget` frames each (at least one episode)
+std::vector<std::vector<EpisodeRef>> Group(const std::vector<EpisodeRef>& episodes, int64_t budget) {
+  std::vector<std::vector<EpisodeRef>> groups;
+  int64_t held = 0;
+  for (const EpisodeRef& e : episodes) {
+    if (groups.empty() || (held + e.windows > budget && held > 0)) {
+      groups.emplace_back();
+      held = 0;
+    }
+    groups.back().push_back(e);
+    held += e.windows;
+  }
+  return groups;
+}
+
+class Rt1Policy final : public PolicyLearner {
+ public:
+  static Expected<std::unique_ptr<Rt1Policy>> Create(HostContext& host, PolicyRt1Config config) {
+    if (config.action_bins < 2) {
+      return InvalidArgumentError("policy-rt1: action_bins = " + std::to_string(config.action_bins) +
+                                  " but RT-1 predicts discrete action tokens; set action_bins >= 2 (RT-1: 256, the authors' code: 3)");
+    }
+    if (config.channels.empty()) return InvalidArgumentError("policy-rt1: channels is empty; give at least one convolution's channels");
+    if (config.model_dim % config.heads != 0) {
+      return InvalidArgumentError("policy-rt1: model_dim = " + std::to_string(config.model_dim) + " is not a multiple of heads = " +
+                                  std::to_string(config.heads));
+    }
+    if (config.camera.empty()) return InvalidArgumentError("policy-rt1: camera is empty; name the camera Act reads (\"agentview\")");
+    if (config.device == "cuda" && !torch::cuda::is_available()) {
+      return UnavailableError("policy-rt1: device = \"cuda\" but this libtorch sees no CUDA device; use device = \"cpu\"");
+    }
+    policy_common::TuneAllocatorOnce();  // training steps would page-fault their activations anew otherwise
+    int threads = policy_common::SetThreadsOnce(config.threads);
+    if (threads != config.threads) {
+      host.logger().Warn("policy-rt1: threads = " + std::to_string(config.threads) + " asked, but libtorch already runs " +
+                         std::to_string(threads) + " intra-op threads in this process (set once per process)");
+    }
+    return std::unique_ptr<Rt1Policy>(new Rt1Policy(host, std::move(config)));
+  }
+
+  Status Train(const EpisodeSource& demos, const EpisodeSource* validation, TrainingMonitor& monitor) override {
+    try {
+      return TrainImpl(demos, validation, monitor);
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      return InternalError("policy-rt1: training failed in libtorch: " + what.substr(0, what.find('\n')));
+    }
+  }
+
+  Status BeginEpisode(const std::string& instruction) override {
+    // embedded at the first Act, by whatever network is loaded then
+    instruction_ = instruction;
+    begun_ = true;
+    history_.clear();
+    episode_embedding_ = torch::Tensor();
+    return OkStatus();
+  }
+
+  Expected<Action> Act(const Observation& observation) override {
+    if (!net_) return FailedPreconditionError("policy-rt1: Act before Train or Load");
+    if (!begun_) return FailedPreconditionError("policy-rt1: Act before BeginEpisode");
+    auto image = observation.images.find(config_.camera);
+    if (image == observation.images.end()) {
+      std::string have;
+      for (const auto& [name, frame] : observation.images) have += (have.empty() ? "" : ", ") + name;
+      return InvalidArgumentError("policy-rt1: the observation has no image from camera '" + config_.camera + "' (it has " +
+                                  (have.empty() ? std::string("none") : have) +
+                                  "); policy-rt1 acts on images: evaluate with eval.images = true and eval.camera = '" +
+                                  config_.camera + "', or set camera to the one rendered");
+    }
+    const int64_t side = header_.image_size;
+    auto frame = torch::empty({3, side, side}, torch::kUInt8);  // every byte written by ResizeToPlanes
+    DEMOGEN_RETURN_IF_ERROR(policy_common::ResizeToPlanes(image->second, static_cast<int>(side), frame.data_ptr<uint8_t>(),
+                                                          "policy-rt1: the '" + config_.camera + "' image"));
+    try {
+      // the history: the first frame fills it, later frames push the oldest out
+      if (history_.empty()) {
+        history_.assign(static_cast<size_t>(header_.history), frame);
+      } else {
+        history_.pop_front();
+        history_.push_back(frame);
+      }
+      torch::NoGradGuard no_grad;
+      if (!episode_embedding_.defined()) {
+        net_->eval();
+        episode_embedding_ = net_->encoder().Embed({instruction_});
+      }
+      auto frames = torch::stack(std::vector<torch::Tensor>(history_.begin(), history_.end())).unsqueeze(0).to(device_);
+      auto action = policy_common::DecodeActions(net_->forward(frames, episode_embedding_), header_.action_bins).to(torch::kCPU).contiguous();
+      const float* a = action.data_ptr<float>();
+      Action out(static_cast<size_t>(kActionDim));
+      for (int64_t k = 0; k < kActionDim; ++k) out[static_cast<size_t>(k)] = std::clamp(static_cast<double>(a[k]), -1.0, 1.0);
+      return out;
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      return InternalError("policy-rt1: inference failed: " + what.substr(0, what.find('\n')));
+    }
+  }
+
+  Status Save(const std::string& path) const override {
+    if (!net_) return FailedPreconditionError("policy-rt1: Save before Train or Load");
+    DEMOGEN_RETURN_IF_ERROR(WriteHeader(path, header_));
+    std::string weights = path + "/" + kWeightsFile;
+    try {
+      torch::serialize::OutputArchive archive;
+      net_->save(archive);
+      archive.save_to(weights);
+    } catch (const std::exception& e) {
+      return UnavailableError("policy-rt1: cannot write " + weights + ": " + e.what());
+    }
+    return OkStatus();
+  }
+
+  Status Load(const std::string& path) override {
+    DEMOGEN_ASSIGN_OR_RETURN(CheckpointHeader h, ReadHeader(path));
+    if (h.architecture != kArchitectureName || h.version != kCheckpointVersion) {
+      return InvalidArgumentError("policy-rt1: " + path + " holds a checkpoint of architecture '" + h.architecture + "' version " +
+                                  std::to_string(h.version) + "; this plugin reads '" + kArchitectureName + "' version " +
+                                  std::to_string(kCheckpointVersion));
+    }
+    // what the config fixes must match: the action tokens and what the policy sees
+    auto refuse = [&](const std::string& key, int64_t found, int64_t wanted) {
+      return InvalidArgumentError("policy-rt1: " + path + " was trained with " + key + " = " + std::to_string(found) +
+                                  " but the config says " + key + " = " + std::to_string(wanted) + "; set " + key + " = " +
+                                  std::to_string(found) + " to load it");
+    };
+    if (h.action_bins != config_.action_bins) return refuse("action_bins", h.action_bins, config_.action_bins);
+    if (h.history != config_.history) return refuse("history", h.history, config_.history);
+    if (h.image_size != config_.image_size) return refuse("image_size", h.image_size, config_.image_size);
+    if (h.action_dim != kActionDim) {
+      return InvalidArgumentError("policy-rt1: " + path + " has " + std::to_string(h.action_dim) + "-D actions; expected " +
+                                  std::to_string(kActionDim));
+    }
+    Vocabulary vocabulary;
+    if (!Vocabulary::FromWords(h.vocabulary, &vocabulary)) {
+      return InvalidArgumentError("policy-rt1: " + path + "/" + kHeaderFile + ": the vocabulary must start with " +
+                                  Vocabulary::kUnknown + " and hold each word once");
+    }
+    if (h.tokens_per_frame != config_.tokens_per_frame || h.channels != config_.channels || h.model_dim != config_.model_dim ||
+        h.layers != config_.layers || h.heads != config_.heads || h.embedding_dim != config_.embedding_dim) {
+      host_.logger().Info("policy-rt1: " + path + " has another network shape than the config (tokens_per_frame " +
+                          std::to_string(h.tokens_per_frame) + ", model_dim " + std::to_string(h.model_dim) + ", layers " +
+                          std::to_string(h.layers) + "); the checkpoint's shape is used, not the config's");
+    }
+    std::string weights = path + "/" + kWeightsFile;
+    try {
+      auto net = MakeNet(h, std::move(vocabulary));
+      torch::serialize::InputArchive archive;
+      archive.load_from(weights, device_);
+      net->load(archive);
+      net->eval();
+      net_ = std::move(net);
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      return DataLossError("policy-rt1: cannot read the weights " + weights + " for the shape in " + kHeaderFile + ": " +
+                           what.substr(0, what.find('\n')));
+    }
+    header_ = std::move(h);
+    history_.clear();
+    episode_embedding_ = torch::Tensor();
+    return OkStatus();
+  }
+
+ private:
+  Rt1Policy(HostContext& host, PolicyRt1Config config)
+      : host_(host), config_(std::move(config)), device_(config_.device == "cuda" ? torch::kCUDA : torch::kCPU) {}
+
+  std::shared_ptr<Rt1Net> MakeNet(const CheckpointHeader& h, Vocabulary vocabulary) const {
+    Rt1Architecture a;
+    a.image_size = h.image_size;
+    a.history = h.history;
+    a.tokens_per_frame = h.tokens_per_frame;
+    a.action_bins = h.action_bins;
+    a.action_dim = h.action_dim;
+    a.channels = h.channels;
+    a.embedding_dim = h.embedding_dim;
+    a.model_dim = h.model_dim;
+    a.layers = h.layers;
+    a.heads = h.heads;
+    auto encoder = std::make_shared<BagOfWordsEncoder>(std::move(vocabulary), h.embedding_dim);
+    auto net = std::make_shared<Rt1Net>(a, std::move(encoder));
+    InitParameters(*net, static_cast<uint64_t>(config_.seed));
+    net->to(device_);
+    return net;
+  }
+
+  // reads the episodes with video into resized uint8 frames, each action's window, actions
+  Expected<Chunk> ReadChunk(const EpisodeSource& source, const std::vector<EpisodeRef>& episodes, const std::string& what) const {
+    int64_t n = 0;
+    for (const EpisodeRef& e : episodes) n += e.windows;
+    const int64_t side = header_.image_size, frame = 3 * side * side, history = header_.history;
+    Chunk c;
+    c.frames = torch::empty({n, 3, side, side}, torch::kUInt8);  // every byte written by ResizeToPlanes
+    std::vector<float> actions;
+    std::vector<int64_t> windows, instruction;
+    actions.reserve(static_cast<size_t>(n * kActionDim));
+    windows.reserve(static_cast<size_t>(n * history));
+    instruction.reserve(static_cast<size_t>(n));
+    uint8_t* pixels = c.frames.data_ptr<uint8_t>();
+    int64_t at = 0;
+    for (const EpisodeRef& ref : episodes) {
+      auto episode = source.Read(ref.index, /*with_video=*/true);
+      if (!episode.ok()) return episode.status().WithPrefix("policy-rt1: " + what + " episode " + std::to_string(ref.index));
+      const Episode& e = *episode;
+      const std::string where = EpisodeName(what, ref.index, e.task.name);
+      if (static_cast<int64_t>(e.actions.size()) != ref.windows || e.video.frames.size() < e.actions.size()) {
+        return InvalidArgumentError("policy-rt1: " + where + " has " + std::to_string(e.actions.size()) + " actions and " +
+                                    std::to_string(e.video.frames.size()) + " frames; expected " + std::to_string(ref.windows) +
+                                    " actions and a frame before each");
+      }
+      const int64_t first = at;  // row of the episode's first frame
+      for (size_t t = 0; t < e.actions.size(); ++t, ++at) {
+        const std::string step = where + " step " + std::to_string(t);
+        DEMOGEN_RETURN_IF_ERROR(policy_common::ResizeToPlanes(e.video.frames[t], static_cast<int>(side), pixels + at * frame,
+                                                              "policy-rt1: the frame of " + step));
+        const Action& a = e.actions[t];
+        if (static_cast<int64_t>(a.size()) != kActionDim) {
+          return InvalidArgumentError("policy-rt1: " + step + " has a " + std::to_string(a.size()) + "-D action; expected " +
+                                      std::to_string(kActionDim));
+        }
+        for (double x : a) {
+          if (!std::isfinite(x)) return InvalidArgumentError("policy-rt1: " + step + " has a non-finite action");
+          actions.push_back(static_cast<float>(x));
+        }
+        // frames t - history + 1 ... t, the episode's first one before its start
+        for (int64_t k = history - 1; k >= 0; --k) windows.push_back(std::max(first, at - k));
+        instruction.push_back(ref.instruction);
+      }
+    }
+    c.size = n;
+    c.history = torch::from_blob(windows.data(), {n, history}, torch::kInt64).clone();
+    c.actions = torch::from_blob(actions.data(), {n, kActionDim}, torch::kFloat32).clone();
+    c.instruction = torch::from_blob(instruction.data(), {n}, torch::kInt64).clone();
+    return c;
+  }
+
+  // the frames of windows `index` [B] of a chunk: [B, T, 3, S, S] uint8 on the device
+  torch::Tensor WindowFrames(const Chunk& data, const torch::Tensor& index) const {
+    const int64_t side = header_.image_size;
+    auto rows = data.history.index_select(0, index).reshape({-1});
+    return data.frames.index_select(0, rows).reshape({index.size(0), header_.history, 3, side, side}).to(device_);
+  }
+
+  // mean loss over chunks, without gradients
+  double Evaluate(Rt1Net& net, const Chunk& data, const std::vector<std::string>& instructions, double* sum, int64_t* count) {
+    torch::NoGradGuard no_grad;
+    net.eval();
+    auto embeddings = net.encoder().Embed(instructions);
+    const int64_t chunk = config_.batch_size;
+    for (int64_t start = 0; start < data.size; start += chunk) {
+      int64_t n = std::min(chunk, data.size - start);
+      auto index = torch::arange(start, start + n, torch::kInt64);
+      auto out = net.forward(WindowFrames(data, index), embeddings.index_select(0, data.instruction.narrow(0, start, n).to(device_)));
+      *sum += policy_common::ActionLoss(out, data.actions.narrow(0, start, n).to(device_), header_.action_bins).item<double>() *
+              static_cast<double>(n);
+      *count += n;
+    }
+    net.train();
+    return *sum / static_cast<double>(std::max<int64_t>(*count, 1));
+  }
+
+  Status TrainImpl(const EpisodeSource& demos, const EpisodeSource* validation, TrainingMonitor& monitor) {
+    // the episodes from their Info; instructions of training first (the vocabulary's)
+    std::map<std::string, int64_t> rows;
+    std::vector<std::string> instructions;
+    DEMOGEN_ASSIGN_OR_RETURN(EpisodePlan train, PlanEpisodes(demos, "training", &rows, &instructions));
+    if (train.windows == 0) {
+      return InvalidArgumentError("policy-rt1: the " + std::to_string(demos.size()) +
+                                  " training episodes hold no actions (episodes without actions are skipped)");
+    }
+    const size_t training_instructions = instructions.size();
+    EpisodePlan val;
+    if (validation != nullptr && validation->size() > 0) {
+      DEMOGEN_ASSIGN_OR_RETURN(val, PlanEpisodes(*validation, "validation", &rows, &instructions));
+    }
+    const bool validate = val.windows > 0;
+
+    CheckpointHeader h;
+    h.plugin_version = kPluginVersion;
+    h.camera = config_.camera;
+    h.image_size = config_.image_size;
+    h.history = config_.history;
+    h.tokens_per_frame = config_.tokens_per_frame;
+    h.channels = config_.channels;
+    h.embedding_dim = config_.embedding_dim;
+    h.model_dim = config_.model_dim;
+    h.layers = config_.layers;
+    h.heads = config_.heads;
+    h.action_dim = kActionDim;
+    h.action_bins = config_.action_bins;
+    Vocabulary vocabulary =
+        Vocabulary::Build(std::vector<std::string>(instructions.begin(), instructions.begin() + static_cast<long>(training_instructions)));
+    h.vocabulary = vocabulary.words();
+    header_ = h;
+
+    // what stays in memory: training frames if they fit the cache, validation frames if the rest does
+    const int64_t frame_bytes = 3 * int64_t{config_.image_size} * config_.image_size;
+    const int64_t budget = std::max<int64_t>(1, int64_t{config_.cache_mib} * 1024 * 1024 / frame_bytes);
+    const bool train_resident = train.windows <= budget;
+    const bool val_resident = validate && (train_resident ? train.windows : 0) + val.windows <= budget;
+    Chunk train_data, val_data;
+    if (train_resident) {
+      DEMOGEN_ASSIGN_OR_RETURN(train_data, ReadChunk(demos, train.episodes, "training"));
+    }
+    if (val_resident) {
+      DEMOGEN_ASSIGN_OR_RETURN(val_data, ReadChunk(*validation, val.episodes, "validation"));
+    }
+
+    auto net = MakeNet(h, std::move(vocabulary));
+    net->train();
+    std::unique_ptr<torch::optim::Optimizer> optimizer;
+    if (config_.weight_decay > 0) {
+      optimizer = std::make_unique<torch::optim::AdamW>(
+          net->parameters(), torch::optim::AdamWOptions(config_.learning_rate).weight_decay(config_.weight_decay));
+    } else {
+      optimizer = std::make_unique<torch::optim::Adam>(net->parameters(), torch::optim::AdamOptions(config_.learning_rate));
+    }
+
+    const int64_t batch = std::min<int64_t>(config_.batch_size, train.windows);
+    int64_t total = (train.windows + batch - 1) / batch * config_.epochs;  // exact when resident
+    if (config_.max_steps > 0) total = std::min<int64_t>(total, config_.max_steps);
+    host_.logger().Info("policy-rt1: " + std::to_string(train.windows) + " windows of " + std::to_string(config_.history) +
+                        " frames from " + std::to_string(train.episodes.size()) + " episodes, " +
+                        std::to_string(training_instructions) + " instructions, " + std::to_string(h.vocabulary.size()) +
+                        " words; " + std::to_string(val.windows) + " validation windows; " + std::to_string(config_.image_size) +
+                        "x" + std::to_string(config_.image_size) + " frames " +
+                        (train_resident ? "cached" : "streamed in chunks of " + std::to_string(budget)) + "; " +
+                        std::to_string(total) + " steps");
+
+    // the best weights by validation loss
+    std::vector<torch::Tensor> best;
+    double best_val = std::numeric_limits<double>::infinity();
+    auto keep_best = [&] {
+      torch::NoGradGuard no_grad;
+      best.clear();
+      for (const auto& p : net->parameters()) best.push_back(p.detach().clone());
+    };
+
+    std::mt19937_64 rng(static_cast<uint64_t>(config_.seed) ^ 0x9e3779b97f4a7c15ull);
+    int64_t step = 0, since_best = 0, window_samples = 0;
+    double window_loss = 0;
+    int window_steps = 0;
+    auto window_start = std::chrono::steady_clock::now();
+    bool stop = false;
+
+    // optimiser steps over one chunk's windows in shuffled order
+    auto train_chunk = [&](const Chunk& data) {
+      std::vector<int64_t> order(static_cast<size_t>(data.size));
+      std::iota(order.begin(), order.end(), int64_t{0});
+      std::shuffle(order.begin(), order.end(), rng);
+      auto shuffled = torch::from_blob(order.data(), {data.size}, torch::kInt64).clone();
+      for (int64_t start = 0; start < data.size && step < total; start += batch) {
+        if (monitor.StopRequested()) {
+          stop = true;
+          return;
+        }
+        auto idx = shuffled.narrow(0, start, std::min(batch, data.size - start));
+        auto embeddings = net->encoder().Embed(instructions).index_select(0, data.instruction.index_select(0, idx).to(device_));
+        auto loss = policy_common::ActionLoss(net->forward(WindowFrames(data, idx), embeddings),
+                                              data.actions.index_select(0, idx).to(device_), h.action_bins);
+        optimizer->zero_grad();
+        loss.backward();
+        optimizer->step();
+        ++step;
+        window_loss += loss.item<double>();
+        window_samples += idx.size(0);
+        ++window_steps;
+        if (step % config_.report_every == 0 || step == total) {
+          double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start).count();
+          monitor.Report(step, total, {{"loss", window_loss / window_steps}, {"samples_per_s", window_samples / std::max(seconds, 1e-9)}});
+          window_loss = 0;
+          window_samples = 0;
+          window_steps = 0;
+          window_start = std::chrono::steady_clock::now();
+        }
+      }
+    };
+
+    for (int epoch = 0; epoch < config_.epochs && !stop && step < total; ++epoch) {
+      if (train_resident) {
+        train_chunk(train_data);
+      } else {
+        // a shuffled episode order, read a chunk at a time
+        std::vector<EpisodeRef> order = train.episodes;
+        std::shuffle(order.begin(), order.end(), rng);
+        for (const auto& group : Group(order, budget)) {
+          if (stop || step >= total) break;
+          DEMOGEN_ASSIGN_OR_RETURN(Chunk chunk, ReadChunk(demos, group, "training"));
+          train_chunk(chunk);
+        }
+      }
+      if (stop || !validate) continue;
+      // validation at the end of every complete epoch: keep the best, stop when it stalls
+      double sum = 0, val_loss = 0;
+      int64_t count = 0;
+      if (val_resident) {
+        val_loss = Evaluate(*net, val_data, instructions, &sum, &count);
+      } else {
+        for (const auto& group : Group(val.episodes, budget)) {
+          DEMOGEN_ASSIGN_OR_RETURN(Chunk chunk, ReadChunk(*validation, group, "validation"));
+          val_loss = Evaluate(*net, chunk, instructions, &sum, &count);
+        }
+      }
+      monitor.Report(step, total, {{"val_loss", val_loss}, {"epoch", epoch + 1}});
+      if (val_loss < best_val) {
+        best_val = val_loss;
+        since_best = 0;
+        keep_best();
+      } else if (config_.patience > 0 && ++since_best >= config_.patience) {
+        host_.logger().Info("policy-rt1: early stop after epoch " + std::to_string(epoch + 1) + ", best val_loss " +
+                            std::to_string(best_val));
+        break;
+      }
+    }
+
+    // back to the best validated weights
+    if (!best.empty()) {
+      torch::NoGradGuard no_grad;
+      auto params = net->parameters();
+      for (size_t i = 0; i < params.size(); ++i) params[i].copy_(best[i]);
+      header_.best_val_loss = best_val;
+    }
+    header_.trained_steps = step;
+    net->eval();
+    net_ = std::move(net);
+    history_.clear();
+    episode_embedding_ = torch::Tensor();
+    if (window_steps > 0) monitor.Report(step, total, {{"loss", window_loss / window_steps}});
+    host_.logger().Info("policy-rt1: trained " + std::to_string(step) + " steps" + (stop ? " (stop requested)" : "") +
+                        (best.empty() ? "" : ", best val_loss " + std::to_string(best_val)));
+    return OkStatus();
+  }
+
+  HostContext& host_;
+  PolicyRt1Config config_;
+  torch::Device device_;
+  CheckpointHeader header_;
+  std::shared_ptr<Rt1Net> net_;
+  std::string instruction_;  // of the current episode
+  bool begun_ = false;
+  std::deque<torch::Tensor> history_;  // [3, S, S] uint8 frames of the current episode, oldest first
+  torch::Tensor episode_embedding_;    // [1, dim] of instruction_ by net_, once computed
+};
+
+}  // namespace
+}  // namespace demogen::policy_rt1
+
+DEMOGEN_PLUGIN(demogen::policy_rt1::Rt1Policy, demogen::PolicyLearner, demogen::policy_rt1::PolicyRt1Config, "policy-rt1", "0.1.0",
+               "RT-1-like language-conditioned image policy: a history of frames, each through a FiLM-conditioned CNN and "
+               "TokenLearner-style pooling to a few tokens, a causal transformer, discretised action tokens "
+               "(cross-entropy over action_bins per dimension), libtorch",
+               DEMOGEN_PLUGIN_FLAG_DETERMINISTIC);
+DEMOGEN_PLUGIN_LIBRARY();

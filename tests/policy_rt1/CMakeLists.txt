@@ -1,0 +1,13 @@
+# policy-rt1: a visual task that needs the frame history (the direction a square moves in),
+# learned to a threshold on held-out episodes, and failed without history; history reset by
+# BeginEpisode; the checkpoint round trip and its refusals; missing and odd-sized images;
+# streaming, early stopping, stopping when asked, determinism; through the real host. The
+# conformance kit on the library.
+if(TARGET policy-rt1)
+  demogen_add_test(policy_rt1_test
+    SOURCES policy_rt1_test.cc
+    LINK demogen::core nlohmann_json::nlohmann_json)
+  add_dependencies(policy_rt1_test policy-rt1)
+  demogen_add_plugin_conformance_test(TARGET policy-rt1 PLUGIN policy-rt1
+    CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/conformance.toml TIMEOUT 300)
+endif()
