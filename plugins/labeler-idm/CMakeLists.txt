@@ -11,7 +11,7 @@ demogen_add_plugin(labeler-idm
     src/idm_labeler.cc
     src/idm_metrics.cc
     src/idm_model.cc
-  LINK ${TORCH_LIBRARIES} opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
+  LINK ${TORCH_LIBRARIES} opencv_core opencv_imgproc nlohmann_json::nlohmann_json policy_common)
 target_include_directories(labeler-idm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(labeler-idm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

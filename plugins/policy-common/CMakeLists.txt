@@ -1,4 +1,4 @@
-# policy-common: small pieces the policy plugins share, as a static library (PIC) each plugin
+# policy-common: small pieces the policy plugins (and labeler-idm, for the allocator) share, as a static library (PIC) each plugin
 # links into itself: instruction tokenisation and vocabulary, frame resizing to a network's
 # input, libtorch/OpenBLAS threads set once per process, the binned-action loss/decoding and
 # the JSON header of a checkpoint directory.

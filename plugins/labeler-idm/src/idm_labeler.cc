@@ -31,6 +31,7 @@
 
 #include "demogen/dynamics_labeler.h"
 #include "demogen/plugin.h"
+#include "demogen/policy_common/torch_common.h"
 #include "edge_preprocess.h"
 #include "idm_checkpoint.h"
 #include "idm_config.h"
@@ -112,6 +113,7 @@ class IdmLabeler final : public DynamicsLabeler {
       return FailedPreconditionError(
           "device = \"cuda\" but torch sees no CUDA device (no GPU, or a CPU-only libtorch); use device = \"cpu\"");
     }
+    policy_common::TuneAllocatorOnce();  // training steps would page-fault their activations anew otherwise
     SetThreads(config.threads);
     return std::unique_ptr<IdmLabeler>(new IdmLabeler(host, std::move(config)));
   }
