@@ -63,4 +63,23 @@ bool TuneAllocatorOnce() {
 #endif
 }
 
+bool BestWeights::Update(double val_loss, const std::vector<at::Tensor>& params) {
+  if (val_loss < loss_) {
+    loss_ = val_loss;
+    since_best_ = 0;
+    at::NoGradGuard no_grad;
+    kept_.clear();
+    for (const auto& p : params) kept_.push_back(p.detach().clone());
+    return false;
+  }
+  return patience_ > 0 && ++since_best_ >= patience_;
+}
+
+bool BestWeights::Restore(const std::vector<at::Tensor>& params) const {
+  if (kept_.empty()) return false;
+  at::NoGradGuard no_grad;
+  for (size_t i = 0; i < params.size() && i < kept_.size(); ++i) params[i].copy_(kept_[i]);
+  return true;
+}
+
 }  // namespace demogen::policy_common

@@ -417,16 +417,10 @@ class Rt1Policy final : public PolicyLearner {
                         std::to_string(total) + " steps");
 
     // the best weights by validation loss
-    std::vector<torch::Tensor> best;
-    double best_val = std::numeric_limits<double>::infinity();
-    auto keep_best = [&] {
-      torch::NoGradGuard no_grad;
-      best.clear();
-      for (const auto& p : net->parameters()) best.push_back(p.detach().clone());
-    };
+    policy_common::BestWeights best(config_.patience);
 
     std::mt19937_64 rng(static_cast<uint64_t>(config_.seed) ^ 0x9e3779b97f4a7c15ull);
-    int64_t step = 0, since_best = 0, window_samples = 0;
+    int64_t step = 0, window_samples = 0;
     double window_loss = 0;
     int window_steps = 0;
     auto window_start = std::chrono::steady_clock::now();
@@ -491,24 +485,15 @@ class Rt1Policy final : public PolicyLearner {
         }
       }
       monitor.Report(step, total, {{"val_loss", val_loss}, {"epoch", epoch + 1}});
-      if (val_loss < best_val) {
-        best_val = val_loss;
-        since_best = 0;
-        keep_best();
-      } else if (config_.patience > 0 && ++since_best >= config_.patience) {
+      if (best.Update(val_loss, net->parameters())) {
         host_.logger().Info("policy-rt1: early stop after epoch " + std::to_string(epoch + 1) + ", best val_loss " +
-                            std::to_string(best_val));
+                            std::to_string(best.loss()));
         break;
       }
     }
 
     // back to the best validated weights
-    if (!best.empty()) {
-      torch::NoGradGuard no_grad;
-      auto params = net->parameters();
-      for (size_t i = 0; i < params.size(); ++i) params[i].copy_(best[i]);
-      header_.best_val_loss = best_val;
-    }
+    if (best.Restore(net->parameters())) header_.best_val_loss = best.loss();
     header_.trained_steps = step;
     net->eval();
     net_ = std::move(net);
@@ -516,7 +501,7 @@ class Rt1Policy final : public PolicyLearner {
     episode_embedding_ = torch::Tensor();
     if (window_steps > 0) monitor.Report(step, total, {{"loss", window_loss / window_steps}});
     host_.logger().Info("policy-rt1: trained " + std::to_string(step) + " steps" + (stop ? " (stop requested)" : "") +
-                        (best.empty() ? "" : ", best val_loss " + std::to_string(best_val)));
+                        (best.empty() ? "" : ", best val_loss " + std::to_string(best.loss())));
     return OkStatus();
   }
 

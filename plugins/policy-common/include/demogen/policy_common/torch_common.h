@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <vector>
 
 #include <ATen/ATen.h>
 
@@ -32,5 +34,26 @@ int SetThreadsOnce(int threads);
 /// is that the process keeps its peak heap until it exits. Returns false where the allocator
 /// is not glibc's (nothing is changed).
 bool TuneAllocatorOnce();
+
+/// The weights of the lowest validation loss seen in a training run, and early stopping:
+///   BestWeights best(config.patience);
+///   ... end of an epoch: if (best.Update(val_loss, net->parameters())) break;
+///   ... after training:  if (best.Restore(net->parameters())) header.best_val_loss = best.loss();
+class BestWeights {
+ public:
+  explicit BestWeights(int64_t patience) : patience_(patience) {}
+  /// Records an epoch's validation loss and keeps a copy of `params` when it is the lowest so
+  /// far. True when training should stop: `patience` (> 0) epochs in a row without a lower one.
+  bool Update(double val_loss, const std::vector<at::Tensor>& params);
+  /// Copies the kept weights back into `params`; false (nothing changed) when none was kept.
+  bool Restore(const std::vector<at::Tensor>& params) const;
+  bool empty() const { return kept_.empty(); }
+  double loss() const { return loss_; }
+
+ private:
+  int64_t patience_ = 0, since_best_ = 0;
+  double loss_ = std::numeric_limits<double>::infinity();
+  std::vector<at::Tensor> kept_;
+};
 
 }  // namespace demogen::policy_common
