@@ -32,6 +32,25 @@ grep -q "config_hash = " "$work/experts/config.resolved.toml"
 "$python" "$source_dir/tests/data/check_robomimic_layout.py" "$work/collect/datasets/reach.hdf5" agentview 48 64 39 4 2
 [ -s "$work/collect/videos/reach/demo_0.mp4" ] && [ -s "$work/collect/videos/reach/demo_1.mp4" ]
 
+# held noise: every step noisy, each random action kept 5 steps, and the dataset says so
+"$demogen" collect --simulator "$simulator" --tasks reach --episodes 1 --epsilon 1 --noise-hold 5 \
+  --set collect.max_steps=20 --set collect.images=false --set collect.videos=false --out "$work/held" \
+  > "$work/held.log" 2>&1 || { cat "$work/held.log"; exit 1; }
+"$python" - "$work/held/datasets/reach.hdf5" <<'PY'
+import json, sys
+import h5py
+import numpy as np
+with h5py.File(sys.argv[1], "r") as f:
+    kwargs = json.loads(f["data"].attrs["env_args"])["env_kwargs"]
+    assert kwargs["noise_hold"] == 5 and kwargs["epsilon"] == 1.0, kwargs
+    a = f["data/demo_0/actions"][:]
+assert len(a) == 20, a.shape
+for start in range(0, 20, 5):
+    assert np.all(a[start:start + 5] == a[start]), (start, a[start:start + 5])
+    assert start == 0 or np.any(a[start] != a[start - 1]), start
+print("held noise OK")
+PY
+
 # a run that fails part-way leaves no dataset that looks complete
 set +e
 "$demogen" collect --simulator "$simulator" --tasks reach,no-such-task --episodes 1 --out "$work/bad" > "$work/bad.log" 2>&1

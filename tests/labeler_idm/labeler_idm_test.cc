@@ -296,6 +296,26 @@ TEST(LabelerIdmTest, KeypointEncoderOnMotionInputLearnsAndIsTellable) {
   EXPECT_THAT((*still)->Load(checkpoint).message(), HasSubstr("motion_input true"));
 }
 
+TEST(LabelerIdmTest, GrayFramesWithStridedMotionLearnAndAreTellable) {
+  const std::string gray = "preprocess = \"gray\"\nmotion_input = true\nmotion_stride = 3\n";
+  ExpectLearnsVisibleActions(gray + "epochs = 6\n", "gray.ckpt");
+  const std::string checkpoint = TempPath("gray.ckpt");
+  auto same = MakeLabeler(gray);
+  ASSERT_TRUE(same.ok()) << same.status().ToString();
+  ASSERT_TRUE((*same)->Load(checkpoint).ok());
+  auto canny = MakeLabeler("motion_input = true\nmotion_stride = 3\n");
+  ASSERT_TRUE(canny.ok());
+  Status s = (*canny)->Load(checkpoint);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("preprocess \"gray\""));
+  EXPECT_THAT(s.message(), HasSubstr("preprocess \"canny\""));
+  auto next_frame = MakeLabeler("preprocess = \"gray\"\nmotion_input = true\n");
+  ASSERT_TRUE(next_frame.ok());
+  s = (*next_frame)->Load(checkpoint);
+  EXPECT_THAT(s.message(), HasSubstr("motion_stride 3"));
+  EXPECT_THAT(s.message(), HasSubstr("motion_stride 1"));
+}
+
 TEST(LabelerIdmTest, LabelsEveryTransitionAndFrameOfAnyLength) {
   Trained& t = TrainedOnce();
   for (int actions : {0, 1, 3, 5, 6, 23}) {  // shorter than, equal to and longer than the window

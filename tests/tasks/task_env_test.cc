@@ -3,6 +3,7 @@
 // checked exactly.
 #include "demogen/core/tasks/task_env.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -241,6 +242,40 @@ TEST_F(TaskEnvTest, EpsilonGreedyIsSeededAndMixes) {
   }
   EXPECT_GT(replaced, 140);
   EXPECT_LT(replaced, 260);
+}
+
+TEST_F(TaskEnvTest, HeldNoiseKeepsEachRandomActionForItsSteps) {
+  const TaskDefinition& task = **suite_->Find("reach");
+  auto obs = Observation({0, 0.6, 0.2}, {0, 0.6, 0.02}, {0.05, 0.85, 0.2});
+  std::vector<double> clean = *Expert(task).Act(obs);
+  // hold 1 is the one-step noise, draw for draw
+  EpsilonGreedyExpert one_step(task, 0.1, 42), held_one(task, 0.1, 42, 1);
+  for (int i = 0; i < 500; ++i) EXPECT_EQ(*one_step.Act(obs), *held_one.Act(obs));
+  // always noisy, held 5: runs of exactly 5 equal random actions, then a new draw
+  EpsilonGreedyExpert always(task, 1.0, 7, 5);
+  std::vector<std::vector<double>> actions;
+  for (int i = 0; i < 50; ++i) actions.push_back(*always.Act(obs));
+  for (int i = 0; i < 50; ++i) {
+    EXPECT_NE(actions[i], clean);
+    if (i % 5 != 0) {
+      EXPECT_EQ(actions[i], actions[i - 1]) << "step " << i;
+    } else if (i > 0) {
+      EXPECT_NE(actions[i], actions[i - 1]) << "step " << i;
+    }
+  }
+  // sometimes noisy, held 10: the expert resumes after a hold, and about
+  // 10 e / (10 e + 1 - e) of the steps are noise
+  EpsilonGreedyExpert some(task, 0.08, 11, 10);
+  int noisy = 0, run = 0, longest = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const bool is_noise = *some.Act(obs) != clean;
+    noisy += is_noise;
+    run = is_noise ? run + 1 : 0;
+    longest = std::max(longest, run);
+  }
+  EXPECT_GT(noisy, 0.40 * 4000);
+  EXPECT_LT(noisy, 0.54 * 4000);
+  EXPECT_GE(longest, 20);  // two holds back to back happen
 }
 
 }  // namespace

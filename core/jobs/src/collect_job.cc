@@ -39,6 +39,13 @@ default = 0.1
 min = 0.0
 max = 1.0
 
+[noise_hold]
+type = "int"
+doc = "steps a random action is kept once drawn (1: the paper's one-step noise); longer holds move the hand visibly, e.g. data for a dynamics labeler"
+default = 1
+min = 1
+max = 500
+
 [max_steps]
 type = "int"
 doc = "steps per demonstration (the task horizon is 500)"
@@ -84,6 +91,7 @@ max = 9
 struct CollectSettings {
   int episodes = 20;
   double epsilon = 0.1;
+  int noise_hold = 1;
   int max_steps = 500;
   int steps_after_success = -1;
   uint64_t first_seed = 0;
@@ -98,6 +106,7 @@ Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
   CollectSettings c;
   c.episodes = static_cast<int>(*s.GetInt("episodes"));
   c.epsilon = *s.GetDouble("epsilon");
+  c.noise_hold = static_cast<int>(*s.GetInt("noise_hold"));
   c.max_steps = static_cast<int>(*s.GetInt("max_steps"));
   c.steps_after_success = static_cast<int>(*s.GetInt("steps_after_success"));
   c.first_seed = static_cast<uint64_t>(*s.GetInt("first_seed") + engine_seed);
@@ -132,7 +141,7 @@ Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c,
                                   data::DatasetWriter& writer, const std::string& video_path) {
   DemoOutcome out;
   DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> obs, env.Reset(seed));
-  tasks::EpsilonGreedyExpert expert(env.task(), c.epsilon, tasks::ExpertNoiseSeed(seed));
+  tasks::EpsilonGreedyExpert expert(env.task(), c.epsilon, tasks::ExpertNoiseSeed(seed), c.noise_hold);
   DEMOGEN_RETURN_IF_ERROR(writer.BeginDemo({env.task().info, seed, "expert"}));
   std::unique_ptr<data::VideoWriter> video;
   if (c.videos) {
@@ -182,9 +191,11 @@ Status RunCollectJob(JobContext& context) {
   DEMOGEN_RETURN_IF_ERROR(MakeDirectory(datasets));
 
   HostLog().Info("collect: " + std::to_string(selected.size()) + " tasks x " + std::to_string(c.episodes) +
-                 " demos on " + backend + ", epsilon " + std::to_string(c.epsilon) + ", " +
+                 " demos on " + backend + ", epsilon " + std::to_string(c.epsilon) +
+                 (c.noise_hold > 1 ? " held " + std::to_string(c.noise_hold) + " steps" : "") + ", " +
                  std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height) + " frames");
   nlohmann::json summary = {{"simulator", backend}, {"episodes_per_task", c.episodes}, {"epsilon", c.epsilon},
+                            {"noise_hold", c.noise_hold},
                             {"config_hash", context.config().Hash()}, {"tasks", nlohmann::json::object()}};
   Progress progress("collect", static_cast<int64_t>(selected.size()) * c.episodes, "demos");
   for (const tasks::TaskDefinition* task : selected) {
@@ -193,6 +204,7 @@ Status RunCollectJob(JobContext& context) {
                              {"horizon", task->horizon},
                              {"max_steps", c.max_steps},
                              {"epsilon", c.epsilon},
+                             {"noise_hold", c.noise_hold},
                              {"camera", {{"name", c.camera_name},
                                          {"width", c.camera.width},
                                          {"height", c.camera.height},
@@ -249,6 +261,7 @@ Job CollectJob() {
   job.run = RunCollectJob;
   job.default_config = "collect.toml";
   job.flags = TaskSetFlags("collect", "demonstrations per task");
+  job.flags.push_back({"noise-hold", "collect.noise_hold", "steps a random action is kept once drawn", false});
   job.flags.push_back({"width", "collect.width", "frame width", false});
   job.flags.push_back({"height", "collect.height", "frame height", false});
   return job;

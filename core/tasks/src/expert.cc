@@ -59,9 +59,17 @@ Expected<std::vector<double>> Expert::Act(const std::vector<double>& obs) const 
 
 Expected<std::vector<double>> EpsilonGreedyExpert::Act(const std::vector<double>& obs) {
   DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert_.Act(obs));
+  if (held_left_ > 0) {  // a held random action: no draw this step
+    --held_left_;
+    return held_;
+  }
   // one draw decides, four more give the random action (drawn only when used)
   if (epsilon_ > 0 && UniformUnit(rng_()) < epsilon_) {
     for (double& a : action) a = 2.0 * UniformUnit(rng_()) - 1.0;
+    if (hold_ > 1) {
+      held_ = action;
+      held_left_ = hold_ - 1;
+    }
   }
   return action;
 }

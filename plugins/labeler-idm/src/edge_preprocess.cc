@@ -45,7 +45,11 @@ void EdgeMap(const Image& frame, const EdgeSettings& settings, uint8_t* out) {
   }
   // edges at the frame's resolution, then area-averaged to the network's input size
   cv::Mat edges;
-  cv::Canny(gray, edges, settings.canny_low, settings.canny_high);
+  if (settings.canny) {
+    cv::Canny(gray, edges, settings.canny_low, settings.canny_high);
+  } else {
+    edges = gray;
+  }
   cv::Mat resized(settings.image_size, settings.image_size, CV_8UC1, out);
   if (edges.cols == settings.image_size && edges.rows == settings.image_size) {
     edges.copyTo(resized);

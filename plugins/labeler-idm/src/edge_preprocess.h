@@ -21,13 +21,15 @@ struct EdgeSettings {
   int image_size = 64;
   double canny_low = 50;
   double canny_high = 150;
+  bool canny = true;  // false: the grayscale image itself, area-averaged ("gray" preprocessing)
 };
 
 /// OK when the video has frames, all of one size with 1, 3 (RGB) or 4 (RGBA) channels and
 /// pixel buffers of that size; InvalidArgument naming the first bad frame otherwise.
 Status CheckVideo(const Video& video);
 
-/// The edge map of `frame` (a frame CheckVideo accepted), image_size^2 bytes, rows top-first.
+/// The edge map of `frame` (a frame CheckVideo accepted), image_size^2 bytes, rows top-first
+/// (with canny = false its grayscale image instead).
 void EdgeMap(const Image& frame, const EdgeSettings& settings, uint8_t* out);
 
 /// The edge maps of all frames of `video`, concatenated (frames * image_size^2 bytes).

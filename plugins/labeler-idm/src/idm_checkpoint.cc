@@ -27,6 +27,7 @@ Status WriteCheckpoint(const std::string& path, const CheckpointHeader& h, const
         {"image_size", a.image_size},
         {"encoder", a.encoder},
         {"motion_input", a.motion_input},
+        {"motion_stride", a.motion_stride},
         {"conv_channels", a.conv_channels},
         {"model_dim", a.model_dim},
         {"layers", a.layers},
@@ -38,6 +39,7 @@ Status WriteCheckpoint(const std::string& path, const CheckpointHeader& h, const
         {"state_dims", a.state_dims}}},
       {"canny_low", h.canny_low},
       {"canny_high", h.canny_high},
+      {"preprocess", h.preprocess},
       {"frame_width", h.frame_width},
       {"frame_height", h.frame_height},
       {"state_indices", h.state_indices},
@@ -82,6 +84,7 @@ Expected<CheckpointFile> ReadCheckpoint(const std::string& path) {
     // checkpoints from before the encoder choice hold the flatten encoder on single frames
     h.architecture.encoder = a.value("encoder", std::string("flatten"));
     h.architecture.motion_input = a.value("motion_input", false);
+    h.architecture.motion_stride = a.value("motion_stride", 1);
     h.architecture.conv_channels = a.at("conv_channels").get<std::vector<int64_t>>();
     h.architecture.model_dim = a.at("model_dim").get<int>();
     h.architecture.layers = a.at("layers").get<int>();
@@ -93,6 +96,7 @@ Expected<CheckpointFile> ReadCheckpoint(const std::string& path) {
     h.architecture.state_dims = a.at("state_dims").get<int>();
     h.canny_low = json.at("canny_low").get<double>();
     h.canny_high = json.at("canny_high").get<double>();
+    h.preprocess = json.value("preprocess", std::string("canny"));  // older checkpoints: edge maps
     h.frame_width = json.at("frame_width").get<int>();
     h.frame_height = json.at("frame_height").get<int>();
     h.state_indices = json.at("state_indices").get<std::vector<int64_t>>();
@@ -131,12 +135,18 @@ Status CheckCompatible(const CheckpointHeader& expected, const CheckpointHeader&
   if (f.image_size != e.image_size) return differs("image_size", Text(f.image_size), Text(e.image_size));
   if (f.encoder != e.encoder) return differs("encoder", Text(f.encoder), Text(e.encoder));
   if (f.motion_input != e.motion_input) return differs("motion_input", Text(f.motion_input), Text(e.motion_input));
+  if (f.motion_input && f.motion_stride != e.motion_stride) {
+    return differs("motion_stride", Text(f.motion_stride), Text(e.motion_stride));
+  }
   if (f.conv_channels != e.conv_channels) return differs("conv_channels", Text(f.conv_channels), Text(e.conv_channels));
   if (f.model_dim != e.model_dim) return differs("model_dim", Text(f.model_dim), Text(e.model_dim));
   if (f.layers != e.layers) return differs("layers", Text(f.layers), Text(e.layers));
   if (f.heads != e.heads) return differs("heads", Text(f.heads), Text(e.heads));
   if (f.feedforward_dim != e.feedforward_dim) {
     return differs("feedforward_dim", Text(f.feedforward_dim), Text(e.feedforward_dim));
+  }
+  if (found.preprocess != expected.preprocess) {
+    return differs("preprocess", Text(found.preprocess), Text(expected.preprocess));
   }
   if (found.canny_low != expected.canny_low) return differs("canny_low", Text(found.canny_low), Text(expected.canny_low));
   if (found.canny_high != expected.canny_high) {

@@ -19,6 +19,7 @@ struct IdmArchitecture {
   int image_size = 64;
   std::string encoder = "flatten";  // "flatten" or "keypoints" (spatial soft-argmax)
   bool motion_input = false;        // each frame's input also holds the next frame's edges
+  int motion_stride = 1;            // ... of the frame this many steps later
   std::vector<int64_t> conv_channels;
   int model_dim = 128;
   int layers = 2;
@@ -35,6 +36,7 @@ struct CheckpointHeader {
   IdmArchitecture architecture;
   double canny_low = 50;
   double canny_high = 150;
+  std::string preprocess = "canny";  // "canny" edge maps or "gray" images
   int frame_width = 0;   // of the training videos; Label takes frames of this size only
   int frame_height = 0;
   std::vector<int64_t> state_indices;  // into the episode state vector, one per regressed dim

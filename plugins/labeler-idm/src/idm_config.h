@@ -18,6 +18,7 @@ struct IdmConfig {
   int image_size = 64;
   double canny_low = 50;
   double canny_high = 150;
+  std::string preprocess = "canny";
   double noise_probability = 0.5;
   double noise_amount = 0.01;
   // the network
@@ -25,6 +26,7 @@ struct IdmConfig {
   int action_bins = 256;
   std::string encoder = "flatten";
   bool motion_input = false;
+  int motion_stride = 1;
   std::vector<int64_t> conv_channels = {16, 32, 32};
   int model_dim = 128;
   int layers = 2;
@@ -55,6 +57,12 @@ struct IdmConfig {
              Range{16, 512});
     a->Visit(DEMOGEN_NVP(canny_low), "lower hysteresis threshold of the Canny edge detector", Range{0, 1000});
     a->Visit(DEMOGEN_NVP(canny_high), "upper hysteresis threshold of the Canny edge detector", Range{0, 1000});
+    a->Visit(DEMOGEN_NVP(preprocess),
+             "what a frame becomes before the CNN: \"canny\" (its edge map, as the authors' code: edges bridge "
+             "the look of generated and rendered frames) or \"gray\" (its grayscale image, area-averaged to "
+             "image_size, which keeps motions smaller than a pixel that binary edges lose; for generators "
+             "that render like the simulator)",
+             Choices{{"canny", "gray"}});
     a->Visit(DEMOGEN_NVP(noise_probability),
              "training only: probability that a frame's edge map gets noise injected", Range{0, 1});
     a->Visit(DEMOGEN_NVP(noise_amount),
@@ -76,6 +84,10 @@ struct IdmConfig {
     a->Visit(DEMOGEN_NVP(motion_input),
              "each frame's input is two channels, its edge map and the next frame's minus it, so the CNN "
              "sees the motion of every transition (the last frame's difference is zero)");
+    a->Visit(DEMOGEN_NVP(motion_stride),
+             "with motion_input: the difference is taken to the frame this many steps later (clamped to the "
+             "last frame), so motions of a fraction of a pixel per step add up to a visible one",
+             Range{1, 64});
     a->Visit(DEMOGEN_NVP(conv_channels),
              "output channels of the per-frame CNN's stride-2 convolutions (5x5 first, 3x3 after)");
     a->Visit(DEMOGEN_NVP(model_dim), "width of the frame embedding and the transformer encoder", Range{8, 2048});

@@ -127,7 +127,9 @@ class IdmLabeler final : public DynamicsLabeler {
   IdmLabeler(HostContext& host, IdmConfig config)
       : host_(host), config_(std::move(config)), device_(config_.device == "cuda" ? torch::kCUDA : torch::kCPU) {}
 
-  EdgeSettings Edges() const { return {config_.image_size, config_.canny_low, config_.canny_high}; }
+  EdgeSettings Edges() const {
+    return {config_.image_size, config_.canny_low, config_.canny_high, config_.preprocess == "canny"};
+  }
   // what this configuration needs of a checkpoint (dimensions learned from data left open)
   CheckpointHeader ExpectedHeader() const;
   Status Scan(const EpisodeSource& source, bool training, CheckpointHeader& header, size_t& frame_bytes) const;
@@ -155,6 +157,7 @@ CheckpointHeader IdmLabeler::ExpectedHeader() const {
   a.conv_channels = config_.conv_channels;
   a.encoder = config_.encoder;
   a.motion_input = config_.motion_input;
+  a.motion_stride = config_.motion_stride;
   a.model_dim = config_.model_dim;
   a.layers = config_.layers;
   a.heads = config_.heads;
@@ -164,6 +167,7 @@ CheckpointHeader IdmLabeler::ExpectedHeader() const {
   a.state_dims = config_.state_loss_weight > 0 ? (config_.state_indices.empty() ? -1 : static_cast<int>(config_.state_indices.size())) : 0;
   h.canny_low = config_.canny_low;
   h.canny_high = config_.canny_high;
+  h.preprocess = config_.preprocess;
   h.state_indices = config_.state_loss_weight > 0 ? config_.state_indices : std::vector<int64_t>{};
   return h;
 }
@@ -330,7 +334,7 @@ Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, siz
       const size_t frame = win.start + f;
       if (frame >= p.frames) break;
       for (int64_t k = 0; k < c; ++k) {
-        const size_t source = std::min(frame + static_cast<size_t>(k), p.frames - 1);
+        const size_t source = std::min(frame + static_cast<size_t>(k * h.architecture.motion_stride), p.frames - 1);
         uint8_t* dst = maps.data() + static_cast<size_t>((i * w + f) * c + k) * area;
         std::memcpy(dst, p.maps.data() + source * area, area);
         if (noise && config_.noise_amount > 0 && noisy(rng)) InjectNoise(dst, area, config_.noise_amount, rng);
@@ -621,7 +625,8 @@ Expected<Labels> IdmLabeler::Label(const Video& video, const std::string&) {
 
   // every frame embedded once (with motion_input, next to the frame after it; the last one
   // next to itself)
-  std::vector<uint8_t> maps = EdgeMaps(video, {a.image_size, header_.canny_low, header_.canny_high});
+  std::vector<uint8_t> maps =
+      EdgeMaps(video, {a.image_size, header_.canny_low, header_.canny_high, header_.preprocess == "canny"});
   const torch::Tensor all = torch::from_blob(maps.data(), {frames, 1, s, s}, torch::kUInt8);
   std::vector<torch::Tensor> chunks;
   constexpr int64_t kChunk = 256;
@@ -629,8 +634,11 @@ Expected<Labels> IdmLabeler::Label(const Video& video, const std::string&) {
     const int64_t n = std::min(kChunk, frames - from);
     torch::Tensor x = all.slice(0, from, from + n);
     if (a.motion_input) {
-      torch::Tensor next = all.slice(0, std::min(from + 1, frames - 1), std::min(from + n + 1, frames));
-      if (next.size(0) < n) next = torch::cat({next, all.slice(0, frames - 1, frames)}, 0);
+      const int64_t k = a.motion_stride;
+      torch::Tensor next = all.slice(0, std::min(from + k, frames - 1), std::min(from + n + k, frames));
+      if (next.size(0) < n) {  // the last frames' partners: the last frame
+        next = torch::cat({next, all.slice(0, frames - 1, frames).expand({n - next.size(0), 1, s, s})}, 0);
+      }
       x = torch::cat({x, next}, 1);
     }
     chunks.push_back(net_->Embed(x.to(device_, torch::kFloat).div_(255.0)));
@@ -725,7 +733,11 @@ Status IdmLabeler::Load(const std::string& path) {
   net_ = net;
   header_ = file.header;
   host_.logger().Info("loaded " + path + " (" + file.header.architecture.name + ", " + file.header.architecture.encoder +
-                      " encoder" + (file.header.architecture.motion_input ? " on motion input" : "") + ", window " +
+                      " encoder on " + file.header.preprocess +
+                      (file.header.architecture.motion_input
+                           ? " motion input (stride " + std::to_string(file.header.architecture.motion_stride) + ")"
+                           : "") +
+                      ", window " +
                       std::to_string(file.header.architecture.window) + ", " +
                       std::to_string(file.header.architecture.action_bins) + " action bins)");
   return OkStatus();

@@ -36,20 +36,26 @@ class Expert {
 };
 
 /// The expert with ε-greedy exploration: with probability epsilon an action is replaced by a
-/// uniform draw in [-1, 1]^4 (the paper's data-collection noise). Deterministic per seed.
-/// Copyable.
+/// uniform draw in [-1, 1]^4 (the paper's data-collection noise). With hold > 1 a drawn random
+/// action is kept for `hold` steps (the expert resumes after), so the noise moves the hand and
+/// the fingers visibly instead of jittering them for one step; hold = 1 is the paper's noise,
+/// draw for draw. Deterministic per seed. Copyable.
 class EpsilonGreedyExpert {
  public:
-  EpsilonGreedyExpert(const TaskDefinition& task, double epsilon, uint64_t seed)
-      : expert_(task), epsilon_(epsilon), rng_(seed) {}
+  EpsilonGreedyExpert(const TaskDefinition& task, double epsilon, uint64_t seed, int hold = 1)
+      : expert_(task), epsilon_(epsilon), hold_(hold < 1 ? 1 : hold), rng_(seed) {}
 
   Expected<std::vector<double>> Act(const std::vector<double>& observation);
   double epsilon() const { return epsilon_; }
+  int hold() const { return hold_; }
 
  private:
   Expert expert_;
   double epsilon_;
+  int hold_;
   std::mt19937_64 rng_;
+  std::vector<double> held_;  // the random action being held
+  int held_left_ = 0;         // steps it is still applied
 };
 
 /// Per-episode outcome of an expert run.
