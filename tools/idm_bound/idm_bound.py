@@ -75,9 +75,9 @@ def read_folder(folder, before, after, objects):
     return tasks
 
 
-def accuracy_rows(net, episodes):
+def accuracy_rows(net, episodes, mean, std):
     with torch.no_grad():
-        x = torch.tensor(np.concatenate([e[0] for e in episodes]), dtype=torch.float32)
+        x = (torch.tensor(np.concatenate([e[0] for e in episodes]), dtype=torch.float32) - mean) / std
         y = torch.tensor(np.concatenate([e[1] for e in episodes]))
         predicted = net(x).view(len(x), -1, BINS).argmax(-1)
         return (predicted == y).float().mean(0).numpy(), len(x)
@@ -92,7 +92,7 @@ def main():
     parser.add_argument("--after", type=int, default=8, help="steps after a transition the model sees")
     parser.add_argument("--objects", action="store_true",
                         help="also give the model the first object's displacement (obs/state[4:7])")
-    parser.add_argument("--epochs", type=int, default=30)
+    parser.add_argument("--epochs", type=int, default=60)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     torch.manual_seed(args.seed)
@@ -109,8 +109,11 @@ def main():
     x = torch.tensor(np.concatenate([e[0] for e in fit]), dtype=torch.float32)
     y = torch.tensor(np.concatenate([e[1] for e in fit]))
     dims = y.shape[1]
-    net = torch.nn.Sequential(torch.nn.Linear(x.shape[1], 256), torch.nn.ReLU(), torch.nn.Linear(256, 256),
-                              torch.nn.ReLU(), torch.nn.Linear(256, dims * BINS))
+    # standardised inputs: displacements of a few millimetres and finger openings near 1 on one scale
+    mean, std = x.mean(0), x.std(0) + 1e-6
+    x = (x - mean) / std
+    net = torch.nn.Sequential(torch.nn.Linear(x.shape[1], 512), torch.nn.ReLU(), torch.nn.Linear(512, 512),
+                              torch.nn.ReLU(), torch.nn.Linear(512, dims * BINS))
     optimizer = torch.optim.Adam(net.parameters(), 1e-3)
     for _ in range(args.epochs):
         order = torch.randperm(len(x))
@@ -129,7 +132,7 @@ def main():
     for mode, table in (("few-shot", few), ("zero-shot", zero_tasks)):
         pooled, weights = [], []
         for task in sorted(table):
-            acc, n = accuracy_rows(net, table[task])
+            acc, n = accuracy_rows(net, table[task], mean, std)
             pooled.append(acc * n)
             weights.append(n)
             print(f"{task:<26} {mode:<10} {len(table[task]):>4} {n:>7} | " + " ".join(f"{a:6.3f}" for a in acc) +
