@@ -316,6 +316,45 @@ TEST(LabelerIdmTest, GrayFramesWithStridedMotionLearnAndAreTellable) {
   EXPECT_THAT(s.message(), HasSubstr("motion_stride 1"));
 }
 
+// per-dimension bin accuracy of `t` on held-out forward episodes
+std::vector<double> HeldOutAccuracy(Trained& t) {
+  std::vector<Action> predicted, truth;
+  for (uint64_t seed = 300; seed < 306; ++seed) {
+    Episode e = Synthetic(seed);
+    auto labels = t.labeler->Label(e.video, "");
+    if (!labels.ok()) {
+      ADD_FAILURE() << labels.status().ToString();
+      return {};
+    }
+    predicted.insert(predicted.end(), labels->actions.begin(), labels->actions.end());
+    truth.insert(truth.end(), e.actions.begin(), e.actions.end());
+  }
+  auto m = CompareActions(predicted, truth, 3);
+  if (!m.ok()) {
+    ADD_FAILURE() << m.status().ToString();
+    return {};
+  }
+  std::cout << m->ToString();
+  return m->bin_accuracy;
+}
+
+TEST(LabelerIdmTest, ReversedWindowsTeachTheForwardMotion) {
+  // trained on backwards windows only: with the deltas negated it labels forward videos right,
+  // without (the reversed motion labelled with the forward action) it learns the opposite
+  const std::string backwards = "reverse_probability = 1.0\nepochs = 8\n";
+  std::unique_ptr<Trained> negated = TrainOn(40, 4, backwards, "reversed.ckpt");
+  ASSERT_NE(negated, nullptr);
+  std::vector<double> right = HeldOutAccuracy(*negated);
+  ASSERT_EQ(right.size(), 4u);
+  for (int d = 0; d < 3; ++d) EXPECT_GT(right[d], 0.8) << "dimension " << d;
+  std::unique_ptr<Trained> kept = TrainOn(40, 4, backwards + "reverse_negates = []\n", "unnegated.ckpt");
+  ASSERT_NE(kept, nullptr);
+  std::vector<double> wrong = HeldOutAccuracy(*kept);
+  ASSERT_EQ(wrong.size(), 4u);
+  for (int d = 0; d < 2; ++d) EXPECT_LT(wrong[d], 0.5) << "dimension " << d;
+  EXPECT_THAT(MakeLabeler("reverse_negates = [-1]\n").status().message(), HasSubstr("reverse_negates: -1"));
+}
+
 TEST(LabelerIdmTest, LabelsEveryTransitionAndFrameOfAnyLength) {
   Trained& t = TrainedOnce();
   for (int actions : {0, 1, 3, 5, 6, 23}) {  // shorter than, equal to and longer than the window

@@ -21,6 +21,8 @@ struct IdmConfig {
   std::string preprocess = "canny";
   double noise_probability = 0.5;
   double noise_amount = 0.01;
+  double reverse_probability = 0;
+  std::vector<int64_t> reverse_negates = {0, 1, 2};
   // the network
   int window = 12;
   int action_bins = 256;
@@ -68,6 +70,15 @@ struct IdmConfig {
     a->Visit(DEMOGEN_NVP(noise_amount),
              "training only: fraction of the edge map's pixels flipped in a noisy frame (salt and pepper)",
              Range{0, 0.5});
+    a->Visit(DEMOGEN_NVP(reverse_probability),
+             "training only: probability that a window is played backwards, its transitions labelled with "
+             "the forward actions with the reverse_negates dimensions negated. Position deltas reverse under "
+             "time reversal and a scene's usual direction does not, so the model must read the motion (a "
+             "drawer-open scene then shows closing too)",
+             Range{0, 1});
+    a->Visit(DEMOGEN_NVP(reverse_negates),
+             "action dimensions negated in a reversed window (MetaWorld: x, y, z deltas; the gripper "
+             "command is a level and keeps its value)");
     a->Visit(DEMOGEN_NVP(window),
              "frames per sliding window (the paper: 12); a window of n+1 frames predicts n actions",
              Range{2, 128});

@@ -106,6 +106,9 @@ class IdmLabeler final : public DynamicsLabeler {
     for (int64_t c : config.conv_channels) {
       if (c < 1 || c > 1024) return InvalidArgumentError("conv_channels: " + std::to_string(c) + " is outside [1, 1024]");
     }
+    for (int64_t d : config.reverse_negates) {
+      if (d < 0) return InvalidArgumentError("reverse_negates: " + std::to_string(d) + " is negative");
+    }
     for (int64_t i : config.state_indices) {
       if (i < 0) return InvalidArgumentError("state_indices: " + std::to_string(i) + " is negative");
     }
@@ -326,15 +329,26 @@ Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, siz
   std::vector<uint8_t> padding(b * w, 1), action_valid(b * (w - 1), 0), state_valid(b * w, 0);
   std::vector<int64_t> bins(b * (w - 1) * a, 0);
   std::vector<float> values(b * (w - 1) * a, 0.f), states(b * w * std::max<int64_t>(sd, 1), 0.f);
-  std::bernoulli_distribution noisy(config_.noise_probability);
+  std::bernoulli_distribution noisy(config_.noise_probability), reversed(config_.reverse_probability);
+  std::vector<uint8_t> negated(a, 0);
+  for (int64_t d : config_.reverse_negates) {
+    if (d < a) negated[static_cast<size_t>(d)] = 1;
+  }
   for (int64_t i = 0; i < b; ++i) {
     const Window& win = windows[from + i];
     const PreparedEpisode& p = block.at(win.episode);
+    // a reversed window (training only) plays its frames backwards: frame f is the window's
+    // frame n-1-f, its motion partner the frame motion_stride steps earlier, transition f the
+    // original transition n-2-f with the dimensions of reverse_negates negated
+    const size_t n = std::min<size_t>(w, p.frames - win.start);
+    const bool reverse = noise && config_.reverse_probability > 0 && reversed(rng);
+    const auto frame_at = [&](int64_t f) { return reverse ? win.start + n - 1 - f : win.start + f; };
     for (int64_t f = 0; f < w; ++f) {
-      const size_t frame = win.start + f;
-      if (frame >= p.frames) break;
+      if (static_cast<size_t>(f) >= n) break;
+      const size_t frame = frame_at(f);
       for (int64_t k = 0; k < c; ++k) {
-        const size_t source = std::min(frame + static_cast<size_t>(k * h.architecture.motion_stride), p.frames - 1);
+        const size_t step = static_cast<size_t>(k * h.architecture.motion_stride);
+        const size_t source = reverse ? (frame >= step ? frame - step : 0) : std::min(frame + step, p.frames - 1);
         uint8_t* dst = maps.data() + static_cast<size_t>((i * w + f) * c + k) * area;
         std::memcpy(dst, p.maps.data() + source * area, area);
         if (noise && config_.noise_amount > 0 && noisy(rng)) InjectNoise(dst, area, config_.noise_amount, rng);
@@ -344,11 +358,17 @@ Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, siz
         state_valid[i * w + f] = 1;
         std::copy_n(p.states.data() + frame * sd, sd, states.data() + (i * w + f) * sd);
       }
-      if (f + 1 < w && frame + 1 < p.frames) {
+      if (f + 1 < w && static_cast<size_t>(f) + 1 < n) {
         action_valid[i * (w - 1) + f] = 1;
+        const size_t transition = reverse ? frame - 1 : frame;  // between frames `frame` and the next shown
         for (int64_t d = 0; d < a; ++d) {
-          values[(i * (w - 1) + f) * a + d] = p.actions[frame * a + d];
-          if (discrete) bins[(i * (w - 1) + f) * a + d] = p.bins[frame * a + d];
+          float v = p.actions[transition * a + d];
+          if (reverse && negated[d]) v = -v;
+          values[(i * (w - 1) + f) * a + d] = v;
+          if (discrete) {
+            bins[(i * (w - 1) + f) * a + d] =
+                reverse && negated[d] ? ActionBin(v, h.architecture.action_bins) : p.bins[transition * a + d];
+          }
         }
       }
     }
