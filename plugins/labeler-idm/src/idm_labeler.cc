@@ -139,7 +139,7 @@ class IdmLabeler final : public DynamicsLabeler {
   Expected<PreparedEpisode> Prepare(const EpisodeSource& source, size_t index, const CheckpointHeader& header) const;
   std::vector<Window> Windows(const std::map<size_t, PreparedEpisode>& block) const;
   Batch MakeBatch(const std::vector<Window>& windows, size_t from, size_t to,
-                  const std::map<size_t, PreparedEpisode>& block, const CheckpointHeader& header, bool noise,
+                  const std::map<size_t, PreparedEpisode>& block, const CheckpointHeader& header, bool augment,
                   std::mt19937_64& rng) const;
   LossParts Loss(IdmNet& net, const Batch& batch) const;
   Expected<std::pair<double, double>> Evaluate(IdmNet& net, const EpisodeSource& source,
@@ -318,7 +318,7 @@ std::vector<Window> IdmLabeler::Windows(const std::map<size_t, PreparedEpisode>&
 }
 
 Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, size_t to,
-                            const std::map<size_t, PreparedEpisode>& block, const CheckpointHeader& h, bool noise,
+                            const std::map<size_t, PreparedEpisode>& block, const CheckpointHeader& h, bool augment,
                             std::mt19937_64& rng) const {
   const int64_t b = static_cast<int64_t>(to - from), w = config_.window, s = config_.image_size;
   const int64_t a = h.architecture.action_dims, sd = h.architecture.state_dims;
@@ -341,7 +341,7 @@ Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, siz
     // frame n-1-f, its motion partner the frame motion_stride steps earlier, transition f the
     // original transition n-2-f with the dimensions of reverse_negates negated
     const size_t n = std::min<size_t>(w, p.frames - win.start);
-    const bool reverse = noise && config_.reverse_probability > 0 && reversed(rng);
+    const bool reverse = augment && config_.reverse_probability > 0 && reversed(rng);
     const auto frame_at = [&](int64_t f) { return reverse ? win.start + n - 1 - f : win.start + f; };
     for (int64_t f = 0; f < w; ++f) {
       if (static_cast<size_t>(f) >= n) break;
@@ -351,7 +351,7 @@ Batch IdmLabeler::MakeBatch(const std::vector<Window>& windows, size_t from, siz
         const size_t source = reverse ? (frame >= step ? frame - step : 0) : std::min(frame + step, p.frames - 1);
         uint8_t* dst = maps.data() + static_cast<size_t>((i * w + f) * c + k) * area;
         std::memcpy(dst, p.maps.data() + source * area, area);
-        if (noise && config_.noise_amount > 0 && noisy(rng)) InjectNoise(dst, area, config_.noise_amount, rng);
+        if (augment && config_.noise_amount > 0 && noisy(rng)) InjectNoise(dst, area, config_.noise_amount, rng);
       }
       padding[i * w + f] = 0;
       if (sd > 0 && p.has_state[frame]) {
@@ -454,7 +454,7 @@ Expected<std::pair<double, double>> IdmLabeler::Evaluate(IdmNet& net, const Epis
     const std::vector<Window> windows_of_one = Windows(one);
     for (size_t from = 0; from < windows_of_one.size(); from += config_.batch_size) {
       const size_t to = std::min(windows_of_one.size(), from + config_.batch_size);
-      LossParts parts = Loss(net, MakeBatch(windows_of_one, from, to, one, h, /*noise=*/false, unused));
+      LossParts parts = Loss(net, MakeBatch(windows_of_one, from, to, one, h, /*augment=*/false, unused));
       loss += parts.total.item<double>() * static_cast<double>(to - from);
       windows += static_cast<double>(to - from);
       correct += parts.correct;
@@ -555,7 +555,7 @@ Status IdmLabeler::Train(const EpisodeSource& episodes, const EpisodeSource* val
         }
         const size_t to = std::min(windows.size(), from + config_.batch_size);
         net->train();
-        LossParts parts = Loss(net, MakeBatch(windows, from, to, cached, h, /*noise=*/true, rng));
+        LossParts parts = Loss(net, MakeBatch(windows, from, to, cached, h, /*augment=*/true, rng));
         optimizer.zero_grad();
         parts.total.backward();
         torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
