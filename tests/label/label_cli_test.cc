@@ -296,6 +296,15 @@ TEST_F(LabelCliTest, LearnedLabelerTrainsLabelsAndIsMeasured) {
     EXPECT_GE(a, 0.0);
     EXPECT_LE(a, 1.0);
   }
+  // the labelled states (every dimension, as the label job wrote them) against the recorded
+  // ones, frame by frame: a hand position off by some cm (the tiny model, one epoch), not by the
+  // metres of unstandardised values
+  EXPECT_EQ(j["rows"][0]["state_frames"], 500);
+  EXPECT_GT(j["rows"][0]["hand_error_cm"].get<double>(), 0.0);
+  EXPECT_LT(j["rows"][0]["hand_error_cm"].get<double>(), 30.0);
+  EXPECT_GE(j["rows"][0]["finger_mae"].get<double>(), 0.0);
+  EXPECT_LT(j["rows"][0]["finger_mae"].get<double>(), 1.0);
+  EXPECT_THAT(m.output, HasSubstr("hand cm finger"));
 }
 #endif
 

@@ -6,13 +6,18 @@
 //
 // Printed per task and pooled per mode: per-dimension bin accuracy with 3 bins uniform on
 // [-1, 1] (the figure), and for a model of more bins (256) the exact-bin and +-8-bin
-// accuracy and the MAE of the decoded actions.
+// accuracy and the MAE of the decoded actions. When the labeler returns the whole state vector
+// (labeler-idm with its default state_indices), the labelled states too: the hand's position
+// error in cm (obs/state[0:3]) and the finger opening's mean absolute error (obs/state[3]), the
+// states a state policy trains on.
 //
 //   idm-table --checkpoint runs/train-<time>/checkpoint --datasets runs/collect-<time>/datasets
 //             [--tasks fold1] [--max-episodes N] [--json FILE] [--plugin-path DIR]
 //
 // The labeler and its config are read from the train run (config.resolved.toml and train.json
 // beside the checkpoint), so it is built exactly as it was trained.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -90,12 +95,33 @@ struct Row {
   int episodes = 0;
   LabelTally coarse{3, 0};
   LabelTally fine;  // the model's own bins, +-8
+  // labelled states against the recorded ones, frame by frame (when the labeler returns them whole)
+  size_t state_frames = 0;
+  double hand_error_m = 0, finger_error = 0;  // sums
+
+  void AddStates(const std::vector<std::vector<double>>& labelled, const std::vector<std::vector<double>>& truth) {
+    const size_t n = std::min(labelled.size(), truth.size());
+    for (size_t t = 0; t < n; ++t) {
+      if (labelled[t].size() != truth[t].size() || truth[t].size() < 4) return;
+    }
+    for (size_t t = 0; t < n; ++t) {
+      const double dx = labelled[t][0] - truth[t][0], dy = labelled[t][1] - truth[t][1], dz = labelled[t][2] - truth[t][2];
+      hand_error_m += std::sqrt(dx * dx + dy * dy + dz * dz);
+      finger_error += std::abs(labelled[t][3] - truth[t][3]);
+    }
+    state_frames += n;
+  }
+  void MergeStates(const Row& other) {
+    state_frames += other.state_frames;
+    hand_error_m += other.hand_error_m;
+    finger_error += other.finger_error;
+  }
 };
 
 void PrintHeader(bool fine) {
   std::printf("%-26s %-9s %4s %7s | %6s %6s %6s %6s %6s", "task", "mode", "eps", "trans", "x", "y", "z", "grip", "mean");
   if (fine) std::printf(" | %6s %6s %6s", "exact", "+-8", "MAE");
-  std::printf("\n");
+  std::printf(" | %7s %6s\n", "hand cm", "finger");
 }
 
 nlohmann::ordered_json PrintRow(const Row& r, bool fine) {
@@ -130,6 +156,16 @@ nlohmann::ordered_json PrintRow(const Row& r, bool fine) {
   } else {
     j["mae"] = coarse->mae;
     j["mae_mean"] = coarse->mean_mae;
+  }
+  if (r.state_frames > 0) {
+    const double hand_cm = 100.0 * r.hand_error_m / static_cast<double>(r.state_frames);
+    const double finger = r.finger_error / static_cast<double>(r.state_frames);
+    std::printf(" | %7.2f %6.3f", hand_cm, finger);
+    j["state_frames"] = r.state_frames;
+    j["hand_error_cm"] = hand_cm;
+    j["finger_mae"] = finger;
+  } else {
+    std::printf(" | %7s %6s", "-", "-");
   }
   std::printf("\n");
   return j;
@@ -236,6 +272,7 @@ int main(int argc, char** argv) {
     if (fine) {
       if (Status s = row.fine.Add(predicted, truth); !s.ok()) Die(src->Describe(index) + ": " + s.ToString());
     }
+    row.AddStates(labels.states, e.states);
     std::fprintf(stderr, "  %s: %zu transitions\n", src->Describe(index).c_str(), n);
   }
 
@@ -254,6 +291,7 @@ int main(int argc, char** argv) {
       if (fine) {
         if (Status s = p.fine.Merge(row.fine); !s.ok()) Die(s.ToString());
       }
+      p.MergeStates(row);
     }
   }
   for (const auto& [mode, p] : pooled) out["pooled"][mode] = PrintRow(p, fine);
