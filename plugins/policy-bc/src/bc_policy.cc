@@ -5,7 +5,6 @@
 // embedding] -> action with Adam. The checkpoint is a directory with a JSON header (shape,
 // vocabulary, normalisation) and the weights.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -13,7 +12,6 @@
 #include <map>
 #include <memory>
 #include <numeric>
-#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,6 +20,7 @@
 #include "bc_net.h"
 #include "checkpoint.h"
 #include "demogen/plugin.h"
+#include "demogen/policy_common/training_loop.h"
 #include "demogen/policy_learner.h"
 
 namespace demogen::policy_bc {
@@ -314,65 +313,33 @@ class BcPolicy final : public PolicyLearner {
                         std::to_string(h.vocabulary.size()) + " words; " + std::to_string(val.size) +
                         " validation pairs; " + std::to_string(total) + " steps");
 
-    // the best weights by validation loss
-    policy_common::BestWeights best(config_.patience);
-
-    std::mt19937_64 rng(static_cast<uint64_t>(config_.seed) ^ 0x9e3779b97f4a7c15ull);
+    // the loop is policy-common's; policy-bc's part is the loss of a batch of pairs, an
+    // epoch's order and the validation loss (Evaluate)
+    policy_common::TrainingLoop loop({kPluginName, config_.epochs, batch, total, config_.report_every, config_.patience, config_.seed},
+                                     *optimizer, monitor, host_.logger());
+    auto batch_loss = [&](const torch::Tensor& idx) {
+      auto embeddings = net->encoder().Embed(train.instructions).index_select(0, train.instruction.index_select(0, idx));
+      return ActionLoss(net->forward(train.states.index_select(0, idx), embeddings), train.actions.index_select(0, idx), h.action_bins);
+    };
+    // every epoch shuffles the previous epoch's order again (kept, not 0 ... N - 1 anew as the
+    // image policies' chunks are, so that a seed trains as it did); it goes to the pairs' device
     std::vector<int64_t> order(static_cast<size_t>(train.size));
     std::iota(order.begin(), order.end(), int64_t{0});
-    int64_t step = 0, window_samples = 0;
-    double window_loss = 0;
-    int window_steps = 0;
-    auto window_start = std::chrono::steady_clock::now();
-    bool stop = false;
-    for (int epoch = 0; epoch < config_.epochs && !stop && step < total; ++epoch) {
-      std::shuffle(order.begin(), order.end(), rng);
-      auto epoch_order = torch::from_blob(order.data(), {train.size}, torch::kInt64).to(device_, false, /*copy=*/true);
-      for (int64_t start = 0; start < train.size && step < total; start += batch) {
-        if (monitor.StopRequested()) {
-          stop = true;
-          break;
-        }
-        // one optimiser step on a shuffled batch
-        auto idx = epoch_order.narrow(0, start, std::min(batch, train.size - start));
-        auto embeddings = net->encoder().Embed(train.instructions).index_select(0, train.instruction.index_select(0, idx));
-        auto loss = ActionLoss(net->forward(train.states.index_select(0, idx), embeddings), train.actions.index_select(0, idx), h.action_bins);
-        optimizer->zero_grad();
-        loss.backward();
-        optimizer->step();
-        ++step;
-        window_loss += loss.item<double>();
-        window_samples += idx.size(0);
-        ++window_steps;
-        if (step % config_.report_every == 0 || step == total) {
-          double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start).count();
-          monitor.Report(step, total, {{"loss", window_loss / window_steps}, {"samples_per_s", window_samples / std::max(seconds, 1e-9)}});
-          window_loss = 0;
-          window_samples = 0;
-          window_steps = 0;
-          window_start = std::chrono::steady_clock::now();
-        }
-      }
-      if (stop || !validate) continue;
-      // validation at the end of every complete epoch: keep the best, stop when it stalls
-      double val_loss = Evaluate(*net, val);
-      monitor.Report(step, total, {{"val_loss", val_loss}, {"epoch", epoch + 1}});
-      if (best.Update(val_loss, net->parameters())) {
-        host_.logger().Info("policy-bc: early stop after epoch " + std::to_string(epoch + 1) + ", best val_loss " +
-                            std::to_string(best.loss()));
-        break;
-      }
-    }
+    auto train_epoch = [&]() -> Status {
+      std::shuffle(order.begin(), order.end(), loop.rng());
+      loop.TrainInOrder(torch::from_blob(order.data(), {train.size}, torch::kInt64).to(device_, false, /*copy=*/true), batch_loss);
+      return OkStatus();
+    };
+    policy_common::Validation validate_epoch;
+    if (validate) validate_epoch = [&]() -> Expected<double> { return Evaluate(*net, val); };
+    DEMOGEN_RETURN_IF_ERROR(loop.Run(train_epoch, validate_epoch, net->parameters()));
 
-    // back to the best validated weights
-    if (best.Restore(net->parameters())) header_.best_val_loss = best.loss();
-    header_.trained_steps = step;
+    // the best validated weights are back in net
+    if (!loop.best().empty()) header_.best_val_loss = loop.best().loss();
+    header_.trained_steps = loop.steps();
     net->eval();
     net_ = std::move(net);
     episode_embedding_ = torch::Tensor();
-    if (window_steps > 0) monitor.Report(step, total, {{"loss", window_loss / window_steps}});
-    host_.logger().Info("policy-bc: trained " + std::to_string(step) + " steps" + (stop ? " (stop requested)" : "") +
-                        (best.empty() ? "" : ", best val_loss " + std::to_string(best.loss())));
     return OkStatus();
   }
 

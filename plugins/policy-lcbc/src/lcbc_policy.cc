@@ -7,14 +7,11 @@
 // Adam, validates after every epoch and keeps the best weights. The checkpoint is a directory
 // with a JSON header (shape, vocabulary, image size, normalisation) and the weights.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
 #include <map>
 #include <memory>
-#include <numeric>
-#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,6 +19,7 @@
 #include "demogen/plugin.h"
 #include "demogen/policy_common/frames.h"
 #include "demogen/policy_common/torch_common.h"
+#include "demogen/policy_common/training_loop.h"
 #include "demogen/policy_common/vocabulary.h"
 #include "demogen/policy_learner.h"
 #include "lcbc_checkpoint.h"
@@ -81,21 +79,6 @@ Expected<EpisodePlan> PlanEpisodes(const EpisodeSource& source, const std::strin
     plan.pairs += static_cast<int64_t>(info->length);
   }
   return plan;
-}
-
-// consecutive runs of `episodes` holding at most `budget` pairs each (at least one episode)
-std::vector<std::vector<EpisodeRef>> Group(const std::vector<EpisodeRef>& episodes, int64_t budget) {
-  std::vector<std::vector<EpisodeRef>> groups;
-  int64_t held = 0;
-  for (const EpisodeRef& e : episodes) {
-    if (groups.empty() || (held + e.pairs > budget && held > 0)) {
-      groups.emplace_back();
-      held = 0;
-    }
-    groups.back().push_back(e);
-    held += e.pairs;
-  }
-  return groups;
 }
 
 class LcbcPolicy final : public PolicyLearner {
@@ -379,8 +362,8 @@ class LcbcPolicy final : public PolicyLearner {
     return OkStatus();
   }
 
-  // mean loss over chunks, without gradients
-  double Evaluate(LcbcNet& net, const Chunk& data, const std::vector<std::string>& instructions, double* sum, int64_t* count) {
+  // adds the summed loss of a chunk's pairs to *sum and their number to *count, without gradients
+  void Evaluate(LcbcNet& net, const Chunk& data, const std::vector<std::string>& instructions, double* sum, int64_t* count) {
     torch::NoGradGuard no_grad;
     net.eval();
     auto tokens = net.encoder().Encode(instructions);
@@ -395,7 +378,6 @@ class LcbcPolicy final : public PolicyLearner {
       *count += n;
     }
     net.train();
-    return *sum / static_cast<double>(std::max<int64_t>(*count, 1));
   }
 
   Status TrainImpl(const EpisodeSource& demos, const EpisodeSource* validation, TrainingMonitor& monitor) {
@@ -412,7 +394,6 @@ class LcbcPolicy final : public PolicyLearner {
     if (validation != nullptr && validation->size() > 0) {
       DEMOGEN_ASSIGN_OR_RETURN(val, PlanEpisodes(*validation, "validation", &rows, &instructions));
     }
-    const bool validate = val.pairs > 0;
 
     CheckpointHeader h;
     h.plugin_version = kPluginVersion;
@@ -437,15 +418,11 @@ class LcbcPolicy final : public PolicyLearner {
     // what stays in memory: training frames if they fit the cache, validation frames if the rest does
     const int64_t frame_bytes = 3 * int64_t{config_.image_size} * config_.image_size;
     const int64_t budget = std::max<int64_t>(1, int64_t{config_.cache_mib} * 1024 * 1024 / frame_bytes);
-    const bool train_resident = train.pairs <= budget;
-    const bool val_resident = validate && (train_resident ? train.pairs : 0) + val.pairs <= budget;
-    Chunk train_data, val_data;
-    if (train_resident) {
-      DEMOGEN_ASSIGN_OR_RETURN(train_data, ReadChunk(demos, train.episodes, "training"));
-    }
-    if (val_resident) {
-      DEMOGEN_ASSIGN_OR_RETURN(val_data, ReadChunk(*validation, val.episodes, "validation"));
-    }
+    auto read = [this](const EpisodeSource& source, const std::vector<EpisodeRef>& episodes, const std::string& what) {
+      return ReadChunk(source, episodes, what);
+    };
+    DEMOGEN_ASSIGN_OR_RETURN(auto chunks, (policy_common::ChunkedEpisodes<EpisodeRef, Chunk>::Open(
+                                            demos, train.episodes, validation, val.episodes, &EpisodeRef::pairs, budget, read)));
 
     auto net = MakeNet(h, std::move(vocabulary));
     net->train();
@@ -464,96 +441,29 @@ class LcbcPolicy final : public PolicyLearner {
                         " episodes, " + std::to_string(training_instructions) + " instructions, " +
                         std::to_string(h.vocabulary.size()) + " words; " + std::to_string(val.pairs) + " validation pairs; " +
                         std::to_string(config_.image_size) + "x" + std::to_string(config_.image_size) + " frames " +
-                        (train_resident ? "cached" : "streamed in chunks of " + std::to_string(budget)) + "; " +
+                        (chunks.train_resident() ? "cached" : "streamed in chunks of " + std::to_string(budget)) + "; " +
                         std::to_string(total) + " steps");
 
-    // the best weights by validation loss
-    policy_common::BestWeights best(config_.patience);
-
-    std::mt19937_64 rng(static_cast<uint64_t>(config_.seed) ^ 0x9e3779b97f4a7c15ull);
-    int64_t step = 0, window_samples = 0;
-    double window_loss = 0;
-    int window_steps = 0;
-    auto window_start = std::chrono::steady_clock::now();
-    bool stop = false;
-
-    // optimiser steps over one chunk in shuffled order
-    auto train_chunk = [&](const Chunk& data) {
-      std::vector<int64_t> order(static_cast<size_t>(data.size));
-      std::iota(order.begin(), order.end(), int64_t{0});
-      std::shuffle(order.begin(), order.end(), rng);
-      auto shuffled = torch::from_blob(order.data(), {data.size}, torch::kInt64).clone();
-      for (int64_t start = 0; start < data.size && step < total; start += batch) {
-        if (monitor.StopRequested()) {
-          stop = true;
-          return;
-        }
-        auto idx = shuffled.narrow(0, start, std::min(batch, data.size - start));
-        auto tokens = SelectRows(net->encoder().Encode(instructions), data.instruction.index_select(0, idx).to(device_));
-        auto images = data.images.index_select(0, idx).to(device_);
-        auto states = data.states.defined() ? data.states.index_select(0, idx).to(device_) : torch::Tensor();
-        auto loss = policy_common::ActionLoss(net->forward(images, states, tokens), data.actions.index_select(0, idx).to(device_),
-                                              h.action_bins);
-        optimizer->zero_grad();
-        loss.backward();
-        optimizer->step();
-        ++step;
-        window_loss += loss.item<double>();
-        window_samples += idx.size(0);
-        ++window_steps;
-        if (step % config_.report_every == 0 || step == total) {
-          double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start).count();
-          monitor.Report(step, total, {{"loss", window_loss / window_steps}, {"samples_per_s", window_samples / std::max(seconds, 1e-9)}});
-          window_loss = 0;
-          window_samples = 0;
-          window_steps = 0;
-          window_start = std::chrono::steady_clock::now();
-        }
-      }
+    // the loop is policy-common's; policy-lcbc's part is the loss of a batch of pairs, a chunk's
+    // summed loss (Evaluate) and reading chunks (ReadChunk, above)
+    policy_common::TrainingLoop loop({"policy-lcbc", config_.epochs, batch, total, config_.report_every, config_.patience, config_.seed},
+                                     *optimizer, monitor, host_.logger());
+    auto loss = [&](const Chunk& chunk, const torch::Tensor& idx) {
+      auto tokens = SelectRows(net->encoder().Encode(instructions), chunk.instruction.index_select(0, idx).to(device_));
+      auto images = chunk.images.index_select(0, idx).to(device_);
+      auto states = chunk.states.defined() ? chunk.states.index_select(0, idx).to(device_) : torch::Tensor();
+      return policy_common::ActionLoss(net->forward(images, states, tokens), chunk.actions.index_select(0, idx).to(device_),
+                                       h.action_bins);
     };
+    auto evaluate = [&](const Chunk& chunk, double* sum, int64_t* count) { Evaluate(*net, chunk, instructions, sum, count); };
+    DEMOGEN_RETURN_IF_ERROR(loop.Run(chunks, loss, evaluate, net->parameters()));
 
-    for (int epoch = 0; epoch < config_.epochs && !stop && step < total; ++epoch) {
-      if (train_resident) {
-        train_chunk(train_data);
-      } else {
-        // a shuffled episode order, read a chunk at a time
-        std::vector<EpisodeRef> order = train.episodes;
-        std::shuffle(order.begin(), order.end(), rng);
-        for (const auto& group : Group(order, budget)) {
-          if (stop || step >= total) break;
-          DEMOGEN_ASSIGN_OR_RETURN(Chunk chunk, ReadChunk(demos, group, "training"));
-          train_chunk(chunk);
-        }
-      }
-      if (stop || !validate) continue;
-      // validation at the end of every complete epoch: keep the best, stop when it stalls
-      double sum = 0, val_loss = 0;
-      int64_t count = 0;
-      if (val_resident) {
-        val_loss = Evaluate(*net, val_data, instructions, &sum, &count);
-      } else {
-        for (const auto& group : Group(val.episodes, budget)) {
-          DEMOGEN_ASSIGN_OR_RETURN(Chunk chunk, ReadChunk(*validation, group, "validation"));
-          val_loss = Evaluate(*net, chunk, instructions, &sum, &count);
-        }
-      }
-      monitor.Report(step, total, {{"val_loss", val_loss}, {"epoch", epoch + 1}});
-      if (best.Update(val_loss, net->parameters())) {
-        host_.logger().Info("policy-lcbc: early stop after epoch " + std::to_string(epoch + 1) + ", best val_loss " +
-                            std::to_string(best.loss()));
-        break;
-      }
-    }
-
-    // back to the best validated weights
-    if (best.Restore(net->parameters())) header_.best_val_loss = best.loss();
-    header_.trained_steps = step;
+    // the best validated weights are back in net
+    if (!loop.best().empty()) header_.best_val_loss = loop.best().loss();
+    header_.trained_steps = loop.steps();
     net->eval();
     net_ = std::move(net);
     episode_tokens_ = InstructionTokens{};
-    if (window_steps > 0) monitor.Report(step, total, {{"loss", window_loss / window_steps}});
-    host_.logger().Info("policy-lcbc: trained " + std::to_string(step) + " steps" + (stop ? " (stop requested)" : "") +
-                        (best.empty() ? "" : ", best val_loss " + std::to_string(best.loss())));
     return OkStatus();
   }
 
