@@ -52,7 +52,8 @@ int SetThreadsOnce(int threads) {
 bool TuneAllocatorOnce() {
 #if defined(__GLIBC__)
   static const bool tuned = [] {
-    // 32 MiB is glibc's largest mmap threshold on 64-bit systems
+    // 32 MiB is glibc's largest mmap threshold on 64-bit systems (kTunedAllocatorEnvironment
+    // names the same two values)
     bool heap = mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1;
     bool kept = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
     return heap && kept;

@@ -3,6 +3,10 @@
 // run, both on one thread with OPENBLAS_NUM_THREADS=1.
 //
 //   bench-policy-lcbc [--steps N] [--batch B (default: 64 and 16)] [--image 64] [--bins K] [--python PATH]
+//                     [--allocator tuned|default]
+//
+// Both sides run with glibc's allocator tuned as the plugin tunes it (TuneAllocatorOnce: the
+// heap kept between steps); --allocator default leaves glibc's defaults on both.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +32,7 @@ struct Options {
   int words = 6;
   int vocab = 40;
   std::string python = "/usr/bin/python3";
+  bool tuned_allocator = true;  // as the plugin (policy_common::TuneAllocatorOnce), on both sides
 };
 
 // the plugin's network and training step (lcbc_net.h) on synthetic frames, samples/s
@@ -77,7 +82,8 @@ double CppSamplesPerSecond(const Options& o) {
 
 // runs the shipped Python script with the same sizes; -1 when it fails
 double PythonSamplesPerSecond(const Options& o, std::string* detail) {
-  std::string cmd = "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 " + o.python + " " DEMOGEN_LCBC_BENCH_SCRIPT + " --image " +
+  std::string cmd = std::string(o.tuned_allocator ? demogen::policy_common::kTunedAllocatorEnvironment : "") +
+                    "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 " + o.python + " " DEMOGEN_LCBC_BENCH_SCRIPT + " --image " +
                     std::to_string(o.image) + " --vocab " + std::to_string(o.vocab) + " --instructions " +
                     std::to_string(o.instructions) + " --words " + std::to_string(o.words) + " --pairs " +
                     std::to_string(o.pairs) + " --batch " + std::to_string(o.batch) + " --bins " + std::to_string(o.bins) +
@@ -110,8 +116,10 @@ int main(int argc, char** argv) {
     else if (flag == "--image") o.image = std::stoi(value);
     else if (flag == "--bins") o.bins = std::stoi(value);
     else if (flag == "--python") o.python = value;
+    else if (flag == "--allocator" && (value == "tuned" || value == "default")) o.tuned_allocator = value == "tuned";
     else {
-      std::fprintf(stderr, "bench-policy-lcbc: unknown flag %s (--steps --batch --image --bins --python)\n", flag.c_str());
+      std::fprintf(stderr, "bench-policy-lcbc: unknown flag %s (--steps --batch --image --bins --python --allocator tuned|default)\n",
+                   flag.c_str());
       return 2;
     }
   }
@@ -119,17 +127,18 @@ int main(int argc, char** argv) {
   // run time by SetThreadsOnce, so both sides run on one BLAS thread
   setenv("OPENBLAS_NUM_THREADS", "1", 1);
   int threads = demogen::policy_common::SetThreadsOnce(1);
+  if (o.tuned_allocator) demogen::policy_common::TuneAllocatorOnce();
 
   LcbcArchitecture arch;
   arch.image_size = o.image;
   std::printf("policy-lcbc training throughput: %dx%d RGB -> conv 3x3/2 [16, 32, 64] -> %lldx%lld cell tokens + %d word tokens + "
               "action token, transformer encoder %lld layers d=%lld heads=%lld ff=%lld -> %s, Adam, %d steps after %d warm-up, "
-              "%d thread(s), OPENBLAS_NUM_THREADS=1; the same network (plugins/policy-lcbc/src/lcbc_net.cc) and step in both\n",
+              "%d thread(s), OPENBLAS_NUM_THREADS=1, %s allocator; the same network (plugins/policy-lcbc/src/lcbc_net.cc) and step in both\n",
               o.image, o.image, static_cast<long long>(arch.grid()), static_cast<long long>(arch.grid()), o.words,
               static_cast<long long>(arch.layers), static_cast<long long>(arch.model_dim), static_cast<long long>(arch.heads),
               static_cast<long long>(arch.feedforward_dim),
               o.bins ? (std::to_string(4 * o.bins) + " logits, cross-entropy").c_str() : "4 actions, MSE", o.steps, o.warmup,
-              threads);
+              threads, o.tuned_allocator ? "glibc's tuned (TuneAllocatorOnce)" : "glibc's default");
   std::printf("  %-6s %22s %22s %14s\n", "batch", "C++ libtorch samples/s", "Python samples/s", "C++ / Python");
   for (int batch : batches) {
     o.batch = batch;

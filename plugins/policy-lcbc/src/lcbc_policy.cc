@@ -98,6 +98,7 @@ class LcbcPolicy final : public PolicyLearner {
     if (config.device == "cuda" && !torch::cuda::is_available()) {
       return UnavailableError("policy-lcbc: device = \"cuda\" but this libtorch sees no CUDA device; use device = \"cpu\"");
     }
+    policy_common::TuneAllocatorOnce();  // training steps would page-fault their activations anew otherwise
     int threads = policy_common::SetThreadsOnce(config.threads);
     if (threads != config.threads) {
       host.logger().Warn("policy-lcbc: threads = " + std::to_string(config.threads) + " asked, but libtorch already runs " +

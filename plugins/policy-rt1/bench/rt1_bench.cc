@@ -37,8 +37,6 @@ struct Options {
   bool tuned_allocator = true;  // as the plugin (policy_common::TuneAllocatorOnce), on both sides
 };
 
-// glibc's settings of TuneAllocatorOnce, for the Python process (read at its start)
-constexpr const char* kTunedAllocatorEnv = "MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=1073741824 ";
 
 // the plugin's network (rt1_net.cc) and training step (rt1_policy.cc: windows gathered from the
 // cached frames, every instruction embedded, ActionLoss, Adam) on synthetic data, samples/s
@@ -111,7 +109,7 @@ std::string Join(const std::vector<int64_t>& v) {
 // runs the shipped Python script with the same sizes; -1 when it fails
 double PythonSamplesPerSecond(const Options& o, std::string* detail) {
   const Rt1Architecture& a = o.arch;
-  std::string cmd = std::string(o.tuned_allocator ? kTunedAllocatorEnv : "") + "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 " + o.python + " " DEMOGEN_RT1_BENCH_SCRIPT + " --image " +
+  std::string cmd = std::string(o.tuned_allocator ? demogen::policy_common::kTunedAllocatorEnvironment : "") + "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 " + o.python + " " DEMOGEN_RT1_BENCH_SCRIPT + " --image " +
                     std::to_string(a.image_size) + " --history " + std::to_string(a.history) + " --tokens " +
                     std::to_string(a.tokens_per_frame) + " --bins " + std::to_string(a.action_bins) + " --channels " +
                     Join(a.channels) + " --embedding-dim " + std::to_string(a.embedding_dim) + " --model-dim " +

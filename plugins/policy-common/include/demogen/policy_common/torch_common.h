@@ -35,6 +35,11 @@ int SetThreadsOnce(int threads);
 /// is not glibc's (nothing is changed).
 bool TuneAllocatorOnce();
 
+/// TuneAllocatorOnce's settings as glibc's environment variables, for a process started with
+/// them in front of its command line (a benchmark's Python side): "MALLOC_..._=N ... ".
+inline constexpr const char* kTunedAllocatorEnvironment =
+    "MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=1073741824 ";
+
 /// The weights of the lowest validation loss seen in a training run, and early stopping:
 ///   BestWeights best(config.patience);
 ///   ... end of an epoch: if (best.Update(val_loss, net->parameters())) break;
