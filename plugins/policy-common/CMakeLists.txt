@@ -1,13 +1,15 @@
 # policy-common: small pieces the policy plugins (and labeler-idm, for the allocator) share, as a static library (PIC) each plugin
 # links into itself: instruction tokenisation and vocabulary, frame resizing to a network's
 # input, libtorch/OpenBLAS threads set once per process, the binned-action loss/decoding, the
-# training loop (steps, reports, validation, early stopping, chunks of episodes) and the JSON
-# header of a checkpoint directory.
+# optimiser and the training loop (steps, reports, validation, early stopping, chunks of
+# episodes), the image policies' plan of which episodes to read, and the JSON header of a
+# checkpoint directory.
 # Plugins still know only the SDK; this library is part of the plugins' room, not the host's.
 find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 
-add_library(policy_common STATIC src/vocabulary.cc src/frames.cc src/torch_common.cc src/training_loop.cc src/checkpoint_file.cc)
+add_library(policy_common STATIC src/vocabulary.cc src/frames.cc src/torch_common.cc src/training_loop.cc src/episode_plan.cc
+  src/checkpoint_file.cc)
 set_target_properties(policy_common PROPERTIES
   POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden

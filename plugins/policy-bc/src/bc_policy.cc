@@ -296,13 +296,7 @@ class BcPolicy final : public PolicyLearner {
     header_ = h;
     auto net = MakeNet(h, std::move(vocabulary));
     net->train();
-    std::unique_ptr<torch::optim::Optimizer> optimizer;
-    if (config_.weight_decay > 0) {
-      optimizer = std::make_unique<torch::optim::AdamW>(
-          net->parameters(), torch::optim::AdamWOptions(config_.learning_rate).weight_decay(config_.weight_decay));
-    } else {
-      optimizer = std::make_unique<torch::optim::Adam>(net->parameters(), torch::optim::AdamOptions(config_.learning_rate));
-    }
+    auto optimizer = policy_common::MakeAdam(net->parameters(), config_.learning_rate, config_.weight_decay);
 
     int64_t batch = std::min<int64_t>(config_.batch_size, train.size);
     int64_t steps_per_epoch = (train.size + batch - 1) / batch;

@@ -4,10 +4,19 @@
 #include <numeric>
 #include <utility>
 
+#include <torch/optim/adam.h>
+#include <torch/optim/adamw.h>
 #include <torch/optim/optimizer.h>
 #include <torch/types.h>
 
 namespace demogen::policy_common {
+
+std::unique_ptr<torch::optim::Optimizer> MakeAdam(const std::vector<at::Tensor>& params, double learning_rate, double weight_decay) {
+  if (weight_decay > 0) {
+    return std::make_unique<torch::optim::AdamW>(params, torch::optim::AdamWOptions(learning_rate).weight_decay(weight_decay));
+  }
+  return std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(learning_rate));
+}
 
 TrainingLoop::TrainingLoop(TrainingOptions options, torch::optim::Optimizer& optimizer, TrainingMonitor& monitor, Logger& logger)
     : options_(std::move(options)),

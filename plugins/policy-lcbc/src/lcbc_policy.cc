@@ -10,13 +10,13 @@
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <map>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "demogen/plugin.h"
+#include "demogen/policy_common/episode_plan.h"
 #include "demogen/policy_common/frames.h"
 #include "demogen/policy_common/torch_common.h"
 #include "demogen/policy_common/training_loop.h"
@@ -29,23 +29,13 @@
 namespace demogen::policy_lcbc {
 namespace {
 
+using policy_common::EpisodeName;
+using policy_common::EpisodePlan;
+using policy_common::EpisodeRef;
 using policy_common::Vocabulary;
 
 constexpr const char* kPluginVersion = "0.1.0";
 constexpr int64_t kActionDim = 4;
-
-// one training episode, known from its Info before it is read
-struct EpisodeRef {
-  size_t index = 0;
-  int64_t pairs = 0;
-  int64_t instruction = 0;  // row of the instruction list
-};
-
-// the episodes of a source that have actions, and every instruction
-struct EpisodePlan {
-  std::vector<EpisodeRef> episodes;
-  int64_t pairs = 0;
-};
 
 // frame-action pairs of some episodes, in memory (CPU)
 struct Chunk {
@@ -55,31 +45,6 @@ struct Chunk {
   torch::Tensor instruction;  // [N] int64
   int64_t size = 0;
 };
-
-std::string EpisodeName(const std::string& what, size_t i, const std::string& task) {
-  return what + " episode " + std::to_string(i) + (task.empty() ? "" : " (" + task + ")");
-}
-
-// episodes with actions must have video; `rows` maps instructions to rows (added in order)
-Expected<EpisodePlan> PlanEpisodes(const EpisodeSource& source, const std::string& what, std::map<std::string, int64_t>* rows,
-                            std::vector<std::string>* instructions) {
-  EpisodePlan plan;
-  for (size_t i = 0; i < source.size(); ++i) {
-    auto info = source.Info(i);
-    if (!info.ok()) return info.status().WithPrefix("policy-lcbc: " + what + " episode " + std::to_string(i));
-    if (!info->has_actions || info->length == 0) continue;
-    if (!info->has_video) {
-      return InvalidArgumentError("policy-lcbc: " + EpisodeName(what, i, info->task.name) +
-                                  " has no video frames, and policy-lcbc learns from images. Fix: collect with "
-                                  "collect.images = true and train on the camera it recorded (train.camera)");
-    }
-    auto [row, added] = rows->emplace(info->task.instruction, static_cast<int64_t>(instructions->size()));
-    if (added) instructions->push_back(info->task.instruction);
-    plan.episodes.push_back({i, static_cast<int64_t>(info->length), row->second});
-    plan.pairs += static_cast<int64_t>(info->length);
-  }
-  return plan;
-}
 
 class LcbcPolicy final : public PolicyLearner {
  public:
@@ -268,7 +233,7 @@ class LcbcPolicy final : public PolicyLearner {
   // reads the episodes with video into resized uint8 frames, states and actions
   Expected<Chunk> ReadChunk(const EpisodeSource& source, const std::vector<EpisodeRef>& episodes, const std::string& what) const {
     int64_t n = 0;
-    for (const EpisodeRef& e : episodes) n += e.pairs;
+    for (const EpisodeRef& e : episodes) n += e.samples;
     const int64_t side = header_.image_size, frame = 3 * side * side, sd = header_.state_dim;
     Chunk c;
     c.images = torch::empty({n, 3, side, side}, torch::kUInt8);
@@ -283,9 +248,9 @@ class LcbcPolicy final : public PolicyLearner {
       if (!episode.ok()) return episode.status().WithPrefix("policy-lcbc: " + what + " episode " + std::to_string(ref.index));
       const Episode& e = *episode;
       const std::string where = EpisodeName(what, ref.index, e.task.name);
-      if (static_cast<int64_t>(e.actions.size()) != ref.pairs || e.video.frames.size() < e.actions.size()) {
+      if (static_cast<int64_t>(e.actions.size()) != ref.samples || e.video.frames.size() < e.actions.size()) {
         return InvalidArgumentError("policy-lcbc: " + where + " has " + std::to_string(e.actions.size()) + " actions and " +
-                                    std::to_string(e.video.frames.size()) + " frames; expected " + std::to_string(ref.pairs) +
+                                    std::to_string(e.video.frames.size()) + " frames; expected " + std::to_string(ref.samples) +
                                     " actions and a frame before each");
       }
       if (sd > 0 && e.states.empty() && !e.actions.empty()) {
@@ -383,18 +348,10 @@ class LcbcPolicy final : public PolicyLearner {
 
   Status TrainImpl(const EpisodeSource& demos, const EpisodeSource* validation, TrainingMonitor& monitor) {
     // the episodes from their Info; instructions of training first (the vocabulary's)
-    std::map<std::string, int64_t> rows;
-    std::vector<std::string> instructions;
-    DEMOGEN_ASSIGN_OR_RETURN(EpisodePlan train, PlanEpisodes(demos, "training", &rows, &instructions));
-    if (train.pairs == 0) {
-      return InvalidArgumentError("policy-lcbc: the " + std::to_string(demos.size()) +
-                                  " training episodes hold no frame-action pairs (episodes without actions are skipped)");
-    }
-    const size_t training_instructions = instructions.size();
-    EpisodePlan val;
-    if (validation != nullptr && validation->size() > 0) {
-      DEMOGEN_ASSIGN_OR_RETURN(val, PlanEpisodes(*validation, "validation", &rows, &instructions));
-    }
+    DEMOGEN_ASSIGN_OR_RETURN(policy_common::TrainingPlan plan, policy_common::PlanTraining("policy-lcbc", demos, validation, "frame-action pairs"));
+    const EpisodePlan &train = plan.train, &val = plan.validation;
+    const std::vector<std::string>& instructions = plan.instructions;
+    const size_t training_instructions = plan.training_instructions;
 
     CheckpointHeader h;
     h.plugin_version = kPluginVersion;
@@ -423,24 +380,18 @@ class LcbcPolicy final : public PolicyLearner {
       return ReadChunk(source, episodes, what);
     };
     DEMOGEN_ASSIGN_OR_RETURN(auto chunks, (policy_common::ChunkedEpisodes<EpisodeRef, Chunk>::Open(
-                                            demos, train.episodes, validation, val.episodes, &EpisodeRef::pairs, budget, read)));
+                                            demos, train.episodes, validation, val.episodes, &EpisodeRef::samples, budget, read)));
 
     auto net = MakeNet(h, std::move(vocabulary));
     net->train();
-    std::unique_ptr<torch::optim::Optimizer> optimizer;
-    if (config_.weight_decay > 0) {
-      optimizer = std::make_unique<torch::optim::AdamW>(
-          net->parameters(), torch::optim::AdamWOptions(config_.learning_rate).weight_decay(config_.weight_decay));
-    } else {
-      optimizer = std::make_unique<torch::optim::Adam>(net->parameters(), torch::optim::AdamOptions(config_.learning_rate));
-    }
+    auto optimizer = policy_common::MakeAdam(net->parameters(), config_.learning_rate, config_.weight_decay);
 
-    const int64_t batch = std::min<int64_t>(config_.batch_size, train.pairs);
-    int64_t total = (train.pairs + batch - 1) / batch * config_.epochs;  // exact when resident
+    const int64_t batch = std::min<int64_t>(config_.batch_size, train.samples);
+    int64_t total = (train.samples + batch - 1) / batch * config_.epochs;  // exact when resident
     if (config_.max_steps > 0) total = std::min<int64_t>(total, config_.max_steps);
-    host_.logger().Info("policy-lcbc: " + std::to_string(train.pairs) + " pairs from " + std::to_string(train.episodes.size()) +
+    host_.logger().Info("policy-lcbc: " + std::to_string(train.samples) + " pairs from " + std::to_string(train.episodes.size()) +
                         " episodes, " + std::to_string(training_instructions) + " instructions, " +
-                        std::to_string(h.vocabulary.size()) + " words; " + std::to_string(val.pairs) + " validation pairs; " +
+                        std::to_string(h.vocabulary.size()) + " words; " + std::to_string(val.samples) + " validation pairs; " +
                         std::to_string(config_.image_size) + "x" + std::to_string(config_.image_size) + " frames " +
                         (chunks.train_resident() ? "cached" : "streamed in chunks of " + std::to_string(budget)) + "; " +
                         std::to_string(total) + " steps");

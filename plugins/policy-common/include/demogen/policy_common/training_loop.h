@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <random>
 #include <string>
@@ -29,6 +30,10 @@ class Optimizer;
 }  // namespace torch::optim
 
 namespace demogen::policy_common {
+
+/// The optimiser of a policy's training run over `params`: AdamW with decoupled `weight_decay`
+/// when it is > 0, else plain Adam, at `learning_rate` and libtorch's other defaults.
+std::unique_ptr<torch::optim::Optimizer> MakeAdam(const std::vector<at::Tensor>& params, double learning_rate, double weight_decay);
 
 /// The numbers of one training run, from the plugin's config.
 struct TrainingOptions {
