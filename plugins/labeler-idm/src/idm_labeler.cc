@@ -130,8 +130,10 @@ class IdmLabeler final : public DynamicsLabeler {
   IdmLabeler(HostContext& host, IdmConfig config)
       : host_(host), config_(std::move(config)), device_(config_.device == "cuda" ? torch::kCUDA : torch::kCPU) {}
 
-  EdgeSettings Edges() const {
-    return {config_.image_size, config_.canny_low, config_.canny_high, config_.preprocess == "canny"};
+  // how frames become the network's input: what the checkpoint header (or, training, the
+  // header built from this config) says, so that training and labelling agree by construction
+  static EdgeSettings Edges(const CheckpointHeader& h) {
+    return {h.architecture.image_size, h.canny_low, h.canny_high, h.preprocess == "canny"};
   }
   // what this configuration needs of a checkpoint (dimensions learned from data left open)
   CheckpointHeader ExpectedHeader() const;
@@ -272,7 +274,7 @@ Expected<PreparedEpisode> IdmLabeler::Prepare(const EpisodeSource& source, size_
   }
   PreparedEpisode p;
   p.frames = frames;
-  p.maps = EdgeMaps(e.video, Edges());
+  p.maps = EdgeMaps(e.video, Edges(h));
   const size_t dims = h.architecture.action_dims;
   for (size_t t = 0; t + 1 < frames; ++t) {
     if (e.actions[t].size() != dims) {
@@ -645,8 +647,7 @@ Expected<Labels> IdmLabeler::Label(const Video& video, const std::string&) {
 
   // every frame embedded once (with motion_input, next to the frame after it; the last one
   // next to itself)
-  std::vector<uint8_t> maps =
-      EdgeMaps(video, {a.image_size, header_.canny_low, header_.canny_high, header_.preprocess == "canny"});
+  std::vector<uint8_t> maps = EdgeMaps(video, Edges(header_));
   const torch::Tensor all = torch::from_blob(maps.data(), {frames, 1, s, s}, torch::kUInt8);
   std::vector<torch::Tensor> chunks;
   constexpr int64_t kChunk = 256;
