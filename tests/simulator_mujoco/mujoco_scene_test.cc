@@ -65,6 +65,29 @@ TEST(MjcfBuilderTest, ExplicitMassAndInertiaAreKept) {
   EXPECT_NEAR(m->body_inertia[3 * door + 2], 0.03, 1e-12);
 }
 
+TEST(MjcfBuilderTest, AnExplicitInertiaIsAboutTheCollidingGeomsCentroid) {
+  // a leaf hinged at its edge, as the doors of the task suite are: the inertia is about the
+  // centre of mass, which sits at the colliding geoms' centroid (as simulator-bullet puts it),
+  // not on the hinge, so the hinge sees I + m d^2
+  Scene scene = testing::WorkScene();
+  Body& door = scene.bodies[4];
+  door.mass = 2.0;
+  door.inertia = {0.01, 0.02, 0.03};
+  door.geoms[0].pose.pos = {0.15, 0, 0};
+  Geom visual = door.geoms[0];
+  visual.name = "door_visual";
+  visual.collide = false;
+  visual.pose.pos = {0.5, 0, 0};  // drawn only: no weight in the centroid
+  door.geoms.push_back(visual);
+  auto model = CompileScene(scene, MjcfOptions{});
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  const mjModel* m = model->get();
+  const int id = mj_name2id(m, mjOBJ_BODY, "door");
+  EXPECT_NEAR(m->body_ipos[3 * id], 0.15, 1e-9);
+  EXPECT_NEAR(m->body_ipos[3 * id + 1], 0, 1e-9);
+  EXPECT_NEAR(m->body_mass[id], 2.0, 1e-12);
+}
+
 TEST(MjcfBuilderTest, RejectsScenesItCannotExpress) {
   Scene reserved = testing::WorkScene();
   reserved.bodies[3].name = "hand";

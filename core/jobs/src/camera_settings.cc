@@ -33,15 +33,15 @@ max = 90.0
 
 [distance]
 type = "float"
-doc = "free camera distance from lookat in metres"
-default = 1.5
+doc = "free camera distance from lookat in metres (the paper authors' camera: 1.25)"
+default = 1.25
 min = 0.1
 max = 10.0
 
 [lookat]
 type = "float[]"
-doc = "point the free camera looks at (x, y, z)"
-default = [0.0, 0.65, 0.1]
+doc = "point the free camera looks at (x, y, z) (the paper authors' camera: (0, 0.65, 0))"
+default = [0.0, 0.65, 0.0]
 
 [fovy]
 type = "float"

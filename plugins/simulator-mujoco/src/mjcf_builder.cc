@@ -126,6 +126,24 @@ double Volume(const Geom& g) {
   return 0;
 }
 
+// where an explicit inertia is centred (scene.h, Body::inertia): the density-weighted centroid
+// of the body's colliding geoms, or of all its geoms when none collides, as simulator-bullet
+// computes it
+Vec3 CentreOfMass(const Body& b) {
+  for (bool colliding_only : {true, false}) {
+    double mass = 0;
+    Vec3 sum{0, 0, 0};
+    for (const Geom& g : b.geoms) {
+      if (colliding_only && !g.collide) continue;
+      const double m = Volume(g) * g.density;
+      mass += m;
+      for (int k = 0; k < 3; ++k) sum[k] += m * g.pose.pos[k];
+    }
+    if (mass > 0) return {sum[0] / mass, sum[1] / mass, sum[2] / mass};
+  }
+  return {0, 0, 0};
+}
+
 const char* GeomTypeName(GeomType t) {
   switch (t) {
     case GeomType::kBox:
@@ -417,7 +435,7 @@ class MjcfWriter {
     w_.Open("body name=\"" + Escape(b.name) + "\" pos=\"" + Vec(b.pose.pos) + "\" quat=\"" +
             QuatText(b.pose.quat) + "\"");
     if (b.mass > 0 && b.inertia != Vec3{0, 0, 0}) {
-      w_.Line("<inertial pos=\"0 0 0\" mass=\"" + Num(b.mass) + "\" diaginertia=\"" +
+      w_.Line("<inertial pos=\"" + Vec(CentreOfMass(b)) + "\" mass=\"" + Num(b.mass) + "\" diaginertia=\"" +
               Vec(b.inertia) + "\"/>");
     }
     for (const Joint& j : b.joints) WriteJoint(j);
