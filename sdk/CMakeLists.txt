@@ -2,6 +2,7 @@
 configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/demogen/version.h @ONLY)
 
 add_library(demogen_sdk SHARED
+  src/camera_model.cc
   src/config.cc
   src/interfaces.cc
   src/status.cc)

@@ -4,6 +4,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 
 add_library(demogen_data SHARED
+  src/camera_metadata.cc
   src/dataset_reader.cc
   src/dataset_writer.cc
   src/episode_source.cc

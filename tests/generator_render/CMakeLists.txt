@@ -3,7 +3,7 @@
 if(TARGET generator-render AND TARGET simulator-mujoco)
   set(_gen_src ${PROJECT_SOURCE_DIR}/plugins/generator-render/src)
   demogen_add_test(generator_render_test
-    SOURCES generator_render_test.cc camera_model_test.cc ${_gen_src}/camera_model.cc ${_gen_src}/pose_drawing.cc
+    SOURCES generator_render_test.cc camera_model_test.cc ${_gen_src}/pose_drawing.cc
     LINK demogen::core demogen::tasks demogen::sdk nlohmann_json::nlohmann_json)
   target_include_directories(generator_render_test PRIVATE ${_gen_src} ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(generator_render_test generator-render simulator-mujoco)

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "camera_model.h"
+#include "demogen/camera_model.h"
 #include "pose_drawing.h"
 #include "test_fixture.h"
 
@@ -60,6 +60,24 @@ TEST(CameraModelTest, PointsBehindTheCameraAreNotInFront) {
   Vec3 behind;
   for (int i = 0; i < 3; ++i) behind[i] = camera.eye()[i] - 0.5 * camera.forward()[i];
   EXPECT_FALSE(camera.Project(behind).in_front);
+}
+
+TEST(CameraModelTest, UnprojectInvertsProject) {
+  Camera c = TestCamera();
+  c.azimuth = 145;
+  c.elevation = -25;
+  CameraModel camera(c);
+  for (const Vec3& world : {Vec3{0, 0.6, 0.2}, Vec3{-0.5, 0.4, 0.05}, Vec3{0.3, 0.9, 0.35}}) {
+    Projection p = camera.Project(world);
+    ASSERT_TRUE(p.in_front);
+    Vec3 back = camera.Unproject(p.u, p.v, p.depth);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(back[i], world[i], 1e-9) << "axis " << i;
+  }
+  // a pixel further right at the same depth is further along the camera's right axis
+  Vec3 a = camera.Unproject(80, 60, 1.0), b = camera.Unproject(90, 60, 1.0);
+  double along = 0;
+  for (int i = 0; i < 3; ++i) along += (b[i] - a[i]) * camera.right()[i];
+  EXPECT_GT(along, 0);
 }
 
 // the centroid of the pure-green pixels of a frame (the drawer-open goal marker)

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "camera_model.h"
+#include "demogen/camera_model.h"
 #include "demogen/core/host.h"
 #include "demogen/core/plugin_registry.h"
 #include "demogen/core/tasks/task_env.h"

@@ -1,6 +1,7 @@
 // TaskEnv and Expert without physics: a recording test double stands in for the simulator, so
 // the observation layout, action handling, mocap clipping, horizon and expert phases can be
 // checked exactly.
+#include "demogen/kinematics.h"
 #include "demogen/core/tasks/task_env.h"
 
 #include <algorithm>

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "demogen/core/data/camera_metadata.h"
 #include "demogen/core/data/dataset_layout.h"
 
 namespace demogen::core::data {
@@ -56,6 +57,9 @@ Expected<DatasetEpisodeSource> DatasetEpisodeSource::Open(const std::vector<fs::
       auto shared = std::make_shared<const DatasetReader>(std::move(*reader));
       const size_t file_index = source.files_.size();
       source.files_.push_back(shared);
+      auto camera = CameraOfEnvArgs(shared->env_args(), options.camera);
+      if (!camera.ok()) return AsBadEpisode(camera.status().WithPrefix(file.string()));
+      source.cameras_.push_back(*camera);
       const auto labelled = shared->attributes().find(std::string(kAttrLabelledStates));
       const bool placeholder_states = labelled != shared->attributes().end() && labelled->second == "none";
       // index the demos from their attributes; arrays are read later, one demo at a time
@@ -138,6 +142,8 @@ Expected<Episode> DatasetEpisodeSource::Read(size_t index, bool with_video) cons
       }
     }
   }
+  // the camera of the frames is metadata: a learner gets it with or without them
+  if (entry.info.has_video) episode.video.camera = cameras_[entry.file];
   if (with_video && entry.info.has_video) {
     auto shape = reader.Frames(entry.demo, camera_);
     if (!shape.ok()) return AsBadEpisode(shape.status());
@@ -165,6 +171,7 @@ Status DatasetEpisodeSource::ValidateAll() const {
 DatasetEpisodeSource DatasetEpisodeSource::Subset(const std::vector<size_t>& indices) const {
   DatasetEpisodeSource out;
   out.files_ = files_;
+  out.cameras_ = cameras_;
   out.camera_ = camera_;
   for (size_t i : indices) {
     if (i < entries_.size()) out.entries_.push_back(entries_[i]);

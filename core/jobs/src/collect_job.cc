@@ -17,6 +17,7 @@
 #include "demogen/core/tasks/task_env.h"
 #include "demogen/simulator.h"
 #include "camera_settings.h"
+#include "demogen/core/data/camera_metadata.h"
 #include "experts_job.h"
 
 namespace demogen::core {
@@ -205,14 +206,7 @@ Status RunCollectJob(JobContext& context) {
                              {"max_steps", c.max_steps},
                              {"epsilon", c.epsilon},
                              {"noise_hold", c.noise_hold},
-                             {"camera", {{"name", c.camera_name},
-                                         {"width", c.camera.width},
-                                         {"height", c.camera.height},
-                                         {"azimuth", c.camera.azimuth},
-                                         {"elevation", c.camera.elevation},
-                                         {"distance", c.camera.distance},
-                                         {"lookat", c.camera.lookat},
-                                         {"fovy", c.camera.fovy}}},
+                             {"camera", nlohmann::json::parse(data::CameraJson(c.camera, c.camera_name))},
                              {"task_file", task->source_file}};
     DEMOGEN_ASSIGN_OR_RETURN(std::string env_args, data::MakeEnvArgs(task->info.name, 2, kwargs.dump()));
     data::DatasetInfo info;

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "camera_settings.h"
+#include "demogen/core/data/camera_metadata.h"
 #include "demogen/core/data/frames_file.h"
 #include "demogen/core/data/video_writer.h"
 #include "demogen/core/host.h"
@@ -412,6 +413,7 @@ Status RunGenerateJob(JobContext& context) {
                             {"expander", expander_info.name + " " + expander_info.version},
                             {"generator", generator_info.name + " " + generator_info.version},
                             {"simulator", simulator_info.name + " " + simulator_info.version},
+                            {"camera", data::CameraJson(g.camera, "")},
                             {"config_hash", config.Hash()}};
   DEMOGEN_ASSIGN_OR_RETURN(data::FramesWriter frames, data::FramesWriter::Create(run / "frames.hdf5", frames_info));
 

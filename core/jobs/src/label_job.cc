@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "demogen/core/data/camera_metadata.h"
 #include "demogen/core/data/dataset_layout.h"
 #include "demogen/core/data/dataset_writer.h"
 #include "demogen/core/data/frames_file.h"
@@ -195,6 +196,15 @@ Status RunLabelJob(JobContext& context) {
                      {"task", attr("task")},
                      {"config_hash", config.Hash()}};
   if (oracle) info.attributes["oracle_ablation"] = "true";
+  // the camera of the frames, so what the label job writes can train a labeler in turn
+  std::optional<Camera> frames_camera;
+  if (attrs.count("camera")) {
+    auto parsed = data::ParseCameraJson(attrs.at("camera"));
+    if (!parsed.ok()) return parsed.status().WithPrefix("label.frames: " + frames_path.string() + ": attribute 'camera'");
+    frames_camera = *parsed;
+    nlohmann::json kwargs = {{"camera", nlohmann::json::parse(data::CameraJson(*parsed, camera))}};
+    DEMOGEN_ASSIGN_OR_RETURN(info.env_args, data::MakeEnvArgs(attr("task"), data::kEnvTypeGym, kwargs.dump()));
+  }
   const fs::path dataset_path = context.run_dir().File("dataset.hdf5");
 
   std::optional<data::DatasetWriter> writer;
@@ -211,6 +221,7 @@ Status RunLabelJob(JobContext& context) {
     }
     Video video;
     video.fps = summary.fps;
+    video.camera = frames_camera;
     video.frames.reserve(static_cast<size_t>(summary.num_frames));
     for (int64_t t = 0; t < summary.num_frames; ++t) {
       DEMOGEN_ASSIGN_OR_RETURN(Image frame, frames.ReadFrame(name, t));

@@ -37,11 +37,6 @@ Expected<TaskState> TaskStateOf(const TaskDefinition& task, const Readout& reado
                               "' is not a site of the scene");
 }
 
-double GripperOpenness(const Vec3& right_tip, const Vec3& left_tip) {
-  double dx = right_tip[0] - left_tip[0], dy = right_tip[1] - left_tip[1], dz = right_tip[2] - left_tip[2];
-  return std::clamp(std::sqrt(dx * dx + dy * dy + dz * dz) / 0.1, 0.0, 1.0);
-}
-
 TaskEnv::TaskEnv(Simulator& sim, const TaskDefinition& task, Scene scene)
     : sim_(&sim), task_(&task), scene_(std::move(scene)) {}
 

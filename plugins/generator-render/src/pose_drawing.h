@@ -4,7 +4,7 @@
 #include <array>
 #include <cstdint>
 
-#include "camera_model.h"
+#include "demogen/camera_model.h"
 #include "demogen/types.h"
 
 namespace demogen::generator_render {

@@ -33,8 +33,9 @@ struct RenderGeneratorConfig {
              "radius of the finger strokes and tips of the pose video in metres", Range{0.001, 0.2});
     a->Visit(DEMOGEN_NVP(record_oracle_actions),
              "ORACLE ABLATIONS ONLY: write the executed actions [dx, dy, dz, grip] into the "
-             "metadata under \"oracle_actions\"; a demo made with this on must be labelled as an "
-             "oracle ablation, never as generated+<labeler>");
+             "metadata under \"oracle_actions\" and the true hand position and gripper openness "
+             "of every frame [x, y, z, openness] under \"oracle_hand\"; a demo made with this on "
+             "must be labelled as an oracle ablation, never as generated+<labeler>");
   }
 };
 

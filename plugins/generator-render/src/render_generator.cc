@@ -16,7 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "camera_model.h"
+#include "demogen/camera_model.h"
+#include "demogen/kinematics.h"
 #include "demogen/plan.h"
 #include "demogen/plugin.h"
 #include "demogen/video_generator.h"
@@ -176,8 +177,10 @@ class RenderGenerator final : public VideoGenerator {
     const double control_hz = 1.0 / (scene.physics.timestep * scene.physics.substeps);
     GeneratedDemo demo;
     demo.video.fps = config_.full_rate ? control_hz : control_hz / request.frame_skip;
+    demo.video.camera = request.camera;
     if (config_.pose_video) demo.pose_video.fps = demo.video.fps;
     std::vector<int> sampled_frames, sampled_steps;
+    std::vector<std::array<double, 4>> oracle_hand;  // per frame: hand x, y, z, openness
     auto capture = [&](int control_step, const Readout& r) -> Status {
       const bool sampled = control_step % request.frame_skip == 0 &&
                            static_cast<int>(sampled_frames.size()) < request.max_frames;
@@ -185,6 +188,9 @@ class RenderGenerator final : public VideoGenerator {
       auto frame = sim.Render(request.camera);
       if (!frame.ok()) return frame.status().WithPrefix("rendering control step " + std::to_string(control_step));
       demo.video.frames.push_back(std::move(*frame));
+      if (config_.record_oracle_actions) {
+        oracle_hand.push_back({r.hand[0], r.hand[1], r.hand[2], GripperOpenness(r.right_tip, r.left_tip)});
+      }
       if (config_.pose_video) {
         demo.pose_video.frames.push_back(DrawGripperPose(camera, r.hand, r.right_tip, r.left_tip, style));
       }
@@ -267,7 +273,10 @@ class RenderGenerator final : public VideoGenerator {
                                    {"sampled_frames", sampled_frames},
                                    {"sampled_control_steps", sampled_steps},
                                    {"sampled_fps", control_hz / request.frame_skip}};
-    if (config_.record_oracle_actions) meta["oracle_actions"] = actions;
+    if (config_.record_oracle_actions) {
+      meta["oracle_actions"] = actions;
+      meta["oracle_hand"] = oracle_hand;
+    }
     demo.metadata_json = meta.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     host_.logger().Debug("executed " + std::to_string(executed) + " control steps, " +
                          std::to_string(demo.video.frames.size()) + " frames");

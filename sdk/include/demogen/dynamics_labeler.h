@@ -24,7 +24,7 @@ struct Labels {
 class DEMOGEN_API DynamicsLabeler {
  public:
   static constexpr std::string_view kKind = "dynamics_labeler";
-  static constexpr uint32_t kApiVersion = 2;
+  static constexpr uint32_t kApiVersion = 3;  // 3: Video carries its camera
 
   DynamicsLabeler(const DynamicsLabeler&) = delete;
   DynamicsLabeler& operator=(const DynamicsLabeler&) = delete;

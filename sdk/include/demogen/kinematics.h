@@ -29,6 +29,13 @@ inline Vec3 Normalized(const Vec3& a) {
   return n > 0 ? Scale(a, 1.0 / n) : Vec3{0, 0, 0};
 }
 
+/// MetaWorld's gripper observation (obs[3]): the fingertips' distance over 0.1 m, clipped to
+/// [0, 1]; about 1 open and 0.3 closed on nothing.
+inline double GripperOpenness(const Vec3& right_tip, const Vec3& left_tip) {
+  const double d = Norm(Sub(right_tip, left_tip)) / 0.1;
+  return d < 0 ? 0 : (d > 1 ? 1 : d);
+}
+
 /// Hamilton product a * b of (w, x, y, z) quaternions.
 inline Quat Multiply(const Quat& a, const Quat& b) {
   return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],

@@ -18,7 +18,7 @@ inline namespace v1 {
 class DEMOGEN_API PolicyLearner {
  public:
   static constexpr std::string_view kKind = "policy_learner";
-  static constexpr uint32_t kApiVersion = 2;
+  static constexpr uint32_t kApiVersion = 3;  // 3: Video carries its camera
 
   PolicyLearner(const PolicyLearner&) = delete;
   PolicyLearner& operator=(const PolicyLearner&) = delete;

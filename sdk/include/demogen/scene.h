@@ -57,7 +57,9 @@ struct Body {
   Pose pose;           // relative to the parent, at joint position zero
   std::vector<Joint> joints;
   double mass = 0;          // 0: computed from the geoms' densities
-  Vec3 inertia{0, 0, 0};    // diagonal; zeros: computed from the geoms
+  /// Diagonal, about the body's centre of mass: the density-weighted centroid of its colliding
+  /// geoms (of all its geoms when none collides). Zeros: computed from the geoms.
+  Vec3 inertia{0, 0, 0};
   std::vector<Geom> geoms;
 };
 
@@ -141,18 +143,6 @@ struct Readout {
   std::vector<Vec3> sites;     // world positions, in Scene::sites order
   std::vector<double> joints;  // positions, bodies' joints in Scene order (a free joint: 7)
   std::vector<Pose> bodies;    // world poses, in Scene::bodies order
-};
-
-/// A free ("orbit") camera in MuJoCo's convention.
-struct Camera {
-  Vec3 lookat{0, 0.65, 0.1};
-  double distance = 1.5;
-  double azimuth = 145;    // degrees
-  double elevation = -25;  // degrees
-  double fovy = 45;        // degrees
-  int width = 128;
-  int height = 128;
-  bool high_quality = false;  // shadows, multisampling
 };
 
 /// An opaque snapshot of the full simulation state, restorable on the backend that made it.

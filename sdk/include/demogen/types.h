@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,10 +48,27 @@ struct Image {
   }
 };
 
+/// A free ("orbit") camera in MuJoCo's convention. The defaults are the paper authors' data
+/// camera (their test_camera.py: distance 1.25, azimuth 145, elevation -25, lookat (0, 0.65, 0));
+/// they render 512 x 512.
+struct Camera {
+  Vec3 lookat{0, 0.65, 0};
+  double distance = 1.25;
+  double azimuth = 145;    // degrees
+  double elevation = -25;  // degrees
+  double fovy = 45;        // degrees
+  int width = 128;
+  int height = 128;
+  bool high_quality = false;  // shadows, multisampling
+};
+
 /// A sequence of frames at a fixed rate.
 struct Video {
   double fps = 0;
   std::vector<Image> frames;
+  /// The camera that rendered the frames, when it is known (a dataset's or generator's
+  /// metadata): a labeler that lifts image points to 3-D needs it.
+  std::optional<Camera> camera;
 };
 
 /// What a task is called and how it is described to a learner.

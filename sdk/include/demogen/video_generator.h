@@ -38,7 +38,7 @@ struct GeneratedDemo {
 class DEMOGEN_API VideoGenerator {
  public:
   static constexpr std::string_view kKind = "video_generator";
-  static constexpr uint32_t kApiVersion = 1;
+  static constexpr uint32_t kApiVersion = 2;  // 2: Video carries its camera
 
   VideoGenerator(const VideoGenerator&) = delete;
   VideoGenerator& operator=(const VideoGenerator&) = delete;

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,7 @@ class DatasetEpisodeSource final : public EpisodeSource {
   };
 
   std::vector<std::shared_ptr<const DatasetReader>> files_;
+  std::vector<std::optional<Camera>> cameras_;  // per file: what rendered its frames (env_args)
   std::vector<Entry> entries_;
   std::string camera_;
 };

@@ -86,9 +86,6 @@ class TaskEnv {
   bool reset_ = false;
 };
 
-/// Gripper openness from the fingertips: |right - left| / 0.1, clipped to [0, 1].
-double GripperOpenness(const Vec3& right_tip, const Vec3& left_tip);
-
 /// The task state of `readout`, a readout of `task.BuildScene()` in an episode whose goal is
 /// `goal` (EpisodeSetup::goal): what TaskEnv computes after every step, for code that watches
 /// a simulator someone else drives. InternalError when the readout does not fit the scene.

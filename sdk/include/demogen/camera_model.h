@@ -1,4 +1,5 @@
-// generator-render: the free camera of demogen::Camera as a pinhole model.
+// demogen/camera_model.h: the free camera of demogen::Camera as a pinhole model, for plugins that
+// draw into frames (a pose video) or lift image points back to the world (a labeler).
 //
 // MuJoCo's convention: forward = (cos e cos a, cos e sin a, sin e) for azimuth a and
 // elevation e, up = (-sin e cos a, -sin e sin a, cos e), right = forward x up; the eye is
@@ -6,10 +7,11 @@
 // follows from the aspect ratio; image rows run top-first, as demogen::Image's do.
 #pragma once
 
-#include "demogen/scene.h"
+#include "demogen/export.h"
 #include "demogen/types.h"
 
-namespace demogen::generator_render {
+namespace demogen {
+inline namespace v1 {
 
 /// Where a world point lands in the image.
 struct Projection {
@@ -20,12 +22,16 @@ struct Projection {
 };
 
 /// A free camera's view and image size. Copyable and movable.
-class CameraModel {
+class DEMOGEN_API CameraModel {
  public:
   explicit CameraModel(const Camera& camera);
 
   /// Projects a world point. A point behind the camera has in_front == false.
   Projection Project(const Vec3& world) const;
+
+  /// The world point at image position (u, v) (Projection's pixel convention) and `depth` metres
+  /// along the view direction: the inverse of Project for points in front of the camera.
+  Vec3 Unproject(double u, double v, double depth) const;
 
   /// Image pixels per metre of a length seen face-on at `depth` (> 0).
   double PixelsPerMetre(double depth) const;
@@ -44,4 +50,5 @@ class CameraModel {
   Vec3 eye_, forward_, right_, up_;
 };
 
-}  // namespace demogen::generator_render
+}  // namespace v1
+}  // namespace demogen

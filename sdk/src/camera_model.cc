@@ -1,9 +1,10 @@
-// generator-render: the free camera of demogen::Camera as a pinhole model.
-#include "camera_model.h"
+// The free camera of demogen::Camera as a pinhole model.
+#include "demogen/camera_model.h"
 
 #include <cmath>
 
-namespace demogen::generator_render {
+namespace demogen {
+inline namespace v1 {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -38,6 +39,16 @@ Projection CameraModel::Project(const Vec3& world) const {
   return p;
 }
 
+Vec3 CameraModel::Unproject(double u, double v, double depth) const {
+  // the inverse perspective divide: lateral offsets along right and up at that depth
+  const double x = (u - 0.5 * width_) / focal_ * depth;
+  const double y = (0.5 * height_ - v) / focal_ * depth;
+  Vec3 out;
+  for (int i = 0; i < 3; ++i) out[i] = eye_[i] + depth * forward_[i] + x * right_[i] + y * up_[i];
+  return out;
+}
+
 double CameraModel::PixelsPerMetre(double depth) const { return focal_ / depth; }
 
-}  // namespace demogen::generator_render
+}  // namespace v1
+}  // namespace demogen
