@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "demogen/core/data/camera_metadata.h"
 #include "demogen/core/data/dataset_reader.h"
 #include "demogen/core/data/episode_source.h"
 
@@ -309,6 +310,31 @@ TEST_F(LabelCliTest, LearnedLabelerTrainsLabelsAndIsMeasured) {
 #endif
 
 // the trajectory bound reads the same datasets, in idm-table's layout, and names what it cannot read
+TEST_F(LabelCliTest, ALabelerTrainedWithItsDefaultConfigLabels) {
+  // no --set dynamics_labeler.config.*: the train run resolves the plugin's defaults into an
+  // inline table, which the label run must read back (the pose oracle trains in seconds)
+  const fs::path train = Dir("train-pose-oracle");
+  Result t = Cli("train --labeler labeler-pose-oracle --datasets " + Datasets().string() + " --out " + train.string());
+  ASSERT_EQ(t.code, 0) << t.output;
+  const fs::path out = Dir("label-pose-oracle");
+  Result l = Cli("label --labeler labeler-pose-oracle --oracle --checkpoint " + (train / "checkpoint").string() +
+                 " --frames " + Frames().string() + " --out " + out.string());
+  ASSERT_EQ(l.code, 0) << l.output;
+  EXPECT_THAT(l.output, HasSubstr("labelled 2 demos"));
+  auto reader = demogen::core::data::DatasetReader::Open(out / "dataset.hdf5");
+  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+  EXPECT_EQ(reader->attributes().at("provenance"), "generated+labeler-pose-oracle (oracle ablation)");
+  auto episode = reader->ReadEpisode("demo_0");
+  ASSERT_TRUE(episode.ok());
+  EXPECT_EQ(episode->states.front().size(), 4u);  // the hand and the gripper openness
+  // the labelled dataset records the frames' camera, so it can train a labeler in turn
+  auto camera = demogen::core::data::CameraOfEnvArgs(reader->env_args(), "agentview");
+  ASSERT_TRUE(camera.ok()) << camera.status().ToString();
+  ASSERT_TRUE(camera->has_value());
+  EXPECT_EQ((*camera)->width, 32);
+  EXPECT_DOUBLE_EQ((*camera)->distance, 1.25);
+}
+
 TEST_F(LabelCliTest, IdmBoundMeasuresTheTrueTrajectoryOfTheDatasets) {
   const std::string tool = std::string(DEMOGEN_PYTHON3) + " " + DEMOGEN_IDM_BOUND;
   Result r = Shell(tool + " --train " + Datasets().string() + " --zero-shot " + Datasets().string() +

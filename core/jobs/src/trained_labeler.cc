@@ -26,8 +26,12 @@ Expected<TrainedLabeler> ReadTrainedLabeler(const std::filesystem::path& checkpo
   out.plugin = *plugin;
   out.resolved_config = file;
   if (const toml::table* config = (*section)["config"].as_table(); config != nullptr && !config->empty()) {
+    // the resolved config writes the plugin's table inline ({ key = value, ... }), which toml++
+    // would print back inline, not as the document Config::Parse reads
+    toml::table document = *config;
+    document.is_inline(false);
     std::ostringstream text;
-    text << *config;
+    text << document;
     auto parsed = Config::Parse(text.str(), file.string() + " [" + kind + ".config]");
     if (!parsed.ok()) return parsed.status();
     out.config = std::move(*parsed);

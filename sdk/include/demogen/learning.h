@@ -42,7 +42,8 @@ class DEMOGEN_API EpisodeSource {
   virtual ~EpisodeSource();
   virtual size_t size() const = 0;
   virtual Expected<EpisodeInfo> Info(size_t index) const = 0;
-  /// The episode's arrays; its video frames only when `with_video` (they are the heavy part).
+  /// The episode's arrays; its video frames only when `with_video` (they are the heavy part),
+  /// and the video's camera (metadata) either way.
   virtual Expected<Episode> Read(size_t index, bool with_video) const = 0;
 };
 
@@ -72,7 +73,7 @@ class EpisodeList final : public EpisodeSource {
   Expected<Episode> Read(size_t index, bool with_video) const override {
     if (index >= episodes_.size()) return OutOfRangeError("episode " + std::to_string(index) + " of " + std::to_string(episodes_.size()));
     Episode e = episodes_[index];
-    if (!with_video) e.video = Video{};
+    if (!with_video) e.video.frames.clear();  // its camera is metadata: kept
     return e;
   }
   void push_back(Episode e) { episodes_.push_back(std::move(e)); }

@@ -62,6 +62,14 @@ Status LoadTargets(const std::string& library, const std::string& plugin, const 
     auto doc = core::LoadConfigFile(config_file);
     if (!doc.ok()) return doc.status();
     settings = std::move(doc->table);
+    // settings sit under a table named after each plugin; a key outside one would be ignored
+    for (const auto& [key, value] : settings) {
+      if (!value.is_table()) {
+        return InvalidArgumentError(config_file + ": '" + std::string(key.str()) +
+                                    "' is not inside a plugin's table; put each plugin's test settings under [<plugin "
+                                    "name>], e.g. [" + (plugin.empty() ? loaded->front()->name : plugin) + "]");
+      }
+    }
   }
   std::vector<std::string> names;
   for (const core::PluginInfo* info : *loaded) {

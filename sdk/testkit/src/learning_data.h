@@ -3,7 +3,8 @@
 // Two reach-like episodes of kSteps steps with the shapes of the host's datasets: 39-D states
 // (the MetaWorld layout: hand at [0, 3), goal at [36, 39)), 4-D actions in [-1, 1] that move
 // the hand toward the goal, and a 128x128 RGB frame per state (the collect job's default
-// size) whose pixels depend on the hand position, under the camera name "agentview".
+// size) whose pixels depend on the hand position, under the camera name "agentview", with the
+// default Camera as the video's camera (a collected dataset records the one it used).
 #pragma once
 
 #include <algorithm>
@@ -50,6 +51,7 @@ inline Episode SyntheticEpisode(int index) {
   std::vector<double> hand = {0.0 + 0.05 * index, 0.6, 0.2};
   const std::vector<double> goal = {0.1 - 0.1 * index, 0.8, 0.25};
   e.video.fps = 80;
+  e.video.camera = Camera{};
   for (int t = 0; t < kSteps; ++t) {
     std::vector<double> state(39, 0.0);
     for (int i = 0; i < 3; ++i) {

@@ -1,0 +1,73 @@
+// labeler-pose: the hand's trajectory and the trajectory -> action model's features.
+#include "hand_track.h"
+
+#include <algorithm>
+
+namespace demogen::labeler_pose {
+
+HandTrack Lift(const std::vector<HandDetection>& detections, const CameraModel& camera) {
+  HandTrack track;
+  track.positions.reserve(detections.size());
+  track.openness.reserve(detections.size());
+  for (const HandDetection& d : detections) {
+    track.positions.push_back(camera.Unproject(d.u, d.v, d.depth));
+    track.openness.push_back(d.openness);
+  }
+  return track;
+}
+
+HandTrack TrackOfStates(const std::vector<std::vector<double>>& states) {
+  HandTrack track;
+  for (const auto& s : states) {
+    track.positions.push_back({s[0], s[1], s[2]});
+    track.openness.push_back(s[3]);
+  }
+  return track;
+}
+
+HandTrack Smooth(const HandTrack& track, int half) {
+  if (half <= 0 || track.size() == 0) return track;
+  const int64_t n = static_cast<int64_t>(track.size());
+  HandTrack out = track;
+  // running sums over the clamped window
+  for (int64_t t = 0; t < n; ++t) {
+    Vec3 sum{0, 0, 0};
+    double open = 0;
+    for (int64_t k = t - half; k <= t + half; ++k) {
+      const int64_t i = std::clamp<int64_t>(k, 0, n - 1);
+      for (int a = 0; a < 3; ++a) sum[a] += track.positions[i][a];
+      open += track.openness[i];
+    }
+    const double count = 2.0 * half + 1;
+    out.positions[t] = {sum[0] / count, sum[1] / count, sum[2] / count};
+    out.openness[t] = open / count;
+  }
+  return out;
+}
+
+HandTrack AddDetectionNoise(const HandTrack& track, const CameraModel& camera, double lateral_cm, double depth_cm,
+                            std::mt19937_64& rng) {
+  HandTrack out = track;
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (Vec3& p : out.positions) {
+    const double r = normal(rng) * lateral_cm / 100, u = normal(rng) * lateral_cm / 100;
+    const double f = normal(rng) * depth_cm / 100;
+    for (int a = 0; a < 3; ++a) p[a] += r * camera.right()[a] + u * camera.up()[a] + f * camera.forward()[a];
+  }
+  return out;
+}
+
+int64_t ResponseFeatureCount(int window) { return 4 * (2 * int64_t{window} + 2); }
+
+void ResponseFeatures(const HandTrack& track, int window, size_t t, float* out) {
+  const int64_t n = static_cast<int64_t>(track.size());
+  const Vec3& origin = track.positions[t];
+  const int64_t frames = 2 * int64_t{window} + 2;
+  for (int64_t j = 0; j < frames; ++j) {
+    const int64_t i = std::clamp<int64_t>(static_cast<int64_t>(t) - window + j, 0, n - 1);
+    for (int a = 0; a < 3; ++a) out[3 * j + a] = static_cast<float>((track.positions[i][a] - origin[a]) * 100.0);
+    out[3 * frames + j] = static_cast<float>(track.openness[i]);
+  }
+}
+
+}  // namespace demogen::labeler_pose

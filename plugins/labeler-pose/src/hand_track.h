@@ -1,0 +1,51 @@
+// labeler-pose: the hand's trajectory through a video and the features the trajectory -> action
+// model reads from it. Torch-free, so it is tested on its own.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "demogen/camera_model.h"
+#include "demogen/types.h"
+
+namespace demogen::labeler_pose {
+
+/// What the detector reports for one frame, in the pixels of the camera that rendered it.
+struct HandDetection {
+  double u = 0, v = 0;     // image position of the hand origin
+  double depth = 0;        // metres along the camera's view direction
+  double openness = 0;     // the gripper observation (obs[3])
+};
+
+/// The hand through a video: per frame its origin (world, metres) and gripper openness.
+struct HandTrack {
+  std::vector<Vec3> positions;
+  std::vector<double> openness;
+  size_t size() const { return positions.size(); }
+};
+
+/// Lifts detections to the world through `camera` (the camera of the frames they were found in).
+HandTrack Lift(const std::vector<HandDetection>& detections, const CameraModel& camera);
+
+/// The track of a labelled episode's states: obs[0:3] is the hand, obs[3] the openness.
+HandTrack TrackOfStates(const std::vector<std::vector<double>>& states);
+
+/// The moving average over frames t - half ... t + half (the ends repeat the first and last
+/// frame) of positions and openness; half = 0 returns the track as it is.
+HandTrack Smooth(const HandTrack& track, int half);
+
+/// Adds the noise the detector makes to a true track: per frame, Gaussian noise of `lateral_cm`
+/// across `camera`'s view and `depth_cm` along it.
+HandTrack AddDetectionNoise(const HandTrack& track, const CameraModel& camera, double lateral_cm, double depth_cm,
+                            std::mt19937_64& rng);
+
+/// Features per transition of the trajectory -> action model for a half-width `window`.
+int64_t ResponseFeatureCount(int window);
+
+/// The features of transition t (frame t to t + 1) into `out` (ResponseFeatureCount floats):
+/// the positions of frames t - window ... t + window + 1 (clamped to the track) relative to frame
+/// t, in centimetres, then their openness.
+void ResponseFeatures(const HandTrack& track, int window, size_t t, float* out);
+
+}  // namespace demogen::labeler_pose

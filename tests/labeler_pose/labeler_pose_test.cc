@@ -1,0 +1,329 @@
+// labeler-pose through the real host, on synthetic videos of a hand seen through a real camera
+// model: a disc drawn where the hand projects, its radius shrinking with depth, its colour with
+// the gripper openness, moved by a mocap-and-lag model of MetaWorld's hand under P-controller
+// reaches. It must find the disc, lift it to the world, recover the actions' directions well
+// above chance, round-trip its checkpoint, and refuse videos it cannot place in the world. The
+// pose oracle must read the recorded trajectory and refuse a video without one. The torch-free
+// trajectory pieces (hand_track.h) are tested directly.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "demogen/camera_model.h"
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
+#include "demogen/dynamics_labeler.h"
+#include "hand_track.h"
+
+namespace demogen::labeler_pose {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+constexpr int kSize = 48;      // frame side in pixels
+constexpr int kActions = 60;   // per synthetic episode
+
+core::PluginRegistry& Registry() {
+  static auto* registry = new core::PluginRegistry;
+  return *registry;
+}
+
+// labeler-pose or labeler-pose-oracle, both from the one library
+const core::PluginInfo& Info(const std::string& name) {
+  static const std::vector<const core::PluginInfo*> infos = [] {
+    auto loaded = Registry().LoadLibrary(DEMOGEN_PLUGIN_DIR "/liblabeler-pose.so");
+    if (!loaded.ok() || loaded->size() != 2) {
+      std::fprintf(stderr, "cannot load labeler-pose: %s\n", loaded.status().ToString().c_str());
+      std::abort();
+    }
+    return *loaded;
+  }();
+  for (const core::PluginInfo* info : infos) {
+    if (info->name == name) return *info;
+  }
+  std::fprintf(stderr, "no plugin %s in liblabeler-pose.so\n", name.c_str());
+  std::abort();
+}
+
+// small enough to train in seconds on one thread
+const char* kTestConfig = R"(
+image_size = 48
+channels = 8
+frame_stride = 1
+batch_size = 16
+epochs = 40
+shift = 4
+heatmap_sigma = 2.0
+window = 3
+smooth = 1
+response_hidden = 64
+response_epochs = 30
+lateral_noise_cm = 0.1
+depth_noise_cm = 0.5
+patience = 0
+report_every = 20
+)";
+
+Expected<std::shared_ptr<DynamicsLabeler>> MakeLabeler(const std::string& name, const std::string& extra = "") {
+  auto config = Config::Parse(std::string(kTestConfig) + extra);
+  if (!config.ok()) return config.status();
+  return core::CreatePlugin<DynamicsLabeler>(Registry(), Info(name), *config, std::make_shared<core::PluginHost>("t", "", ""));
+}
+
+Camera TestCamera() {
+  Camera c;
+  c.width = c.height = kSize;
+  return c;
+}
+
+// the hand as a disc: radius ~ 1 / depth, red channel the openness, over a fixed gradient
+Image Render(const CameraModel& camera, const Vec3& hand, double openness) {
+  Image img;
+  img.width = img.height = kSize;
+  img.channels = 3;
+  img.pixels.resize(static_cast<size_t>(kSize) * kSize * 3);
+  const Projection p = camera.Project(hand);
+  const double radius = 3.0 * 1.25 / p.depth;
+  for (int y = 0; y < kSize; ++y) {
+    for (int x = 0; x < kSize; ++x) {
+      uint8_t* px = &img.pixels[(static_cast<size_t>(y) * kSize + x) * 3];
+      const double d = std::hypot(x + 0.5 - p.u, y + 0.5 - p.v);
+      const double cover = std::clamp(radius + 0.5 - d, 0.0, 1.0);  // anti-aliased edge
+      const double bg[3] = {60.0 + x, 40.0 + 2 * y, 90.0};
+      const double fg[3] = {80 + 170 * openness, 240, 240};
+      for (int c = 0; c < 3; ++c) px[c] = static_cast<uint8_t>(bg[c] * (1 - cover) + fg[c] * cover);
+    }
+  }
+  return img;
+}
+
+// one episode of reaches to random targets: the mocap moves 1 cm per unit action, the hand
+// follows it with a lag, the gripper toggles and its openness follows
+Episode Synthetic(uint64_t seed, bool with_camera = true) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> x(-0.2, 0.2), y(0.5, 0.8), z(0.1, 0.3);
+  const Camera cam = TestCamera();
+  const CameraModel camera(cam);
+  Vec3 mocap{x(rng), y(rng), z(rng)}, hand = mocap, target{x(rng), y(rng), z(rng)};
+  double grip = -1, openness = 1;
+  Episode e;
+  e.task = {"synthetic-reach", "synthetic", "reach the point"};
+  e.seed = seed;
+  e.provenance = "expert";
+  e.video.fps = 80;
+  if (with_camera) e.video.camera = cam;
+  for (int t = 0; t < kActions; ++t) {
+    if (t % 20 == 19) target = {x(rng), y(rng), z(rng)}, grip = -grip;
+    std::vector<double> state(39, 0.0);
+    for (int a = 0; a < 3; ++a) state[a] = hand[a];
+    state[3] = openness;
+    e.states.push_back(state);
+    e.video.frames.push_back(Render(camera, hand, openness));
+    Action action(4);
+    for (int a = 0; a < 3; ++a) action[a] = std::clamp(10.0 * (target[a] - hand[a]), -1.0, 1.0);
+    action[3] = grip;
+    e.actions.push_back(action);
+    for (int a = 0; a < 3; ++a) {
+      mocap[a] += 0.01 * action[a];
+      hand[a] += 0.5 * (mocap[a] - hand[a]);
+    }
+    openness = std::clamp(openness - 0.1 * grip, 0.3, 1.0);
+  }
+  return e;
+}
+
+EpisodeList Episodes(uint64_t first, int n) {
+  EpisodeList list;
+  for (int i = 0; i < n; ++i) list.push_back(Synthetic(first + static_cast<uint64_t>(i)));
+  return list;
+}
+
+class Monitor final : public TrainingMonitor {
+ public:
+  void Report(int64_t, int64_t, const Metrics&) override {}
+  bool StopRequested() const override { return false; }
+};
+
+int Class(double a) { return a < -0.1 ? 0 : (a > 0.1 ? 2 : 1); }
+
+// agreement of the labels with the executed actions, per dimension
+std::vector<double> Agreement(const Labels& labels, const Episode& truth) {
+  std::vector<double> agree(4, 0);
+  for (size_t t = 0; t + 1 < truth.actions.size(); ++t) {
+    for (int d = 0; d < 4; ++d) agree[d] += Class(labels.actions[t][d]) == Class(truth.actions[t][d]);
+  }
+  for (double& a : agree) a /= static_cast<double>(truth.actions.size() - 1);
+  return agree;
+}
+
+// the episode as a video to label: its frames (one per state) with its camera
+Video VideoOf(const Episode& e) { return e.video; }
+
+TEST(HandTrackTest, LiftInvertsTheCameraAndSmoothAverages) {
+  const CameraModel camera(TestCamera());
+  std::vector<HandDetection> detections;
+  const std::vector<Vec3> truth = {{0, 0.6, 0.2}, {0.1, 0.7, 0.25}, {-0.1, 0.5, 0.1}};
+  for (const Vec3& p : truth) {
+    Projection q = camera.Project(p);
+    detections.push_back({q.u, q.v, q.depth, 0.5});
+  }
+  HandTrack track = Lift(detections, camera);
+  for (size_t i = 0; i < truth.size(); ++i) {
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(track.positions[i][a], truth[i][a], 1e-9);
+  }
+  HandTrack smooth = Smooth(track, 1);
+  // the middle frame is the mean of all three; the first repeats itself once
+  EXPECT_NEAR(smooth.positions[1][0], 0.0, 1e-12);
+  EXPECT_NEAR(smooth.positions[0][0], (0 + 0 + 0.1) / 3, 1e-12);
+  EXPECT_EQ(Smooth(track, 0).positions, track.positions);
+}
+
+TEST(HandTrackTest, FeaturesAreRelativeCentimetresThenOpenness) {
+  HandTrack track;
+  for (int t = 0; t < 5; ++t) {
+    track.positions.push_back({0.01 * t, 0, 0});
+    track.openness.push_back(0.1 * t);
+  }
+  const int window = 1;
+  ASSERT_EQ(ResponseFeatureCount(window), 16);
+  std::vector<float> f(16);
+  ResponseFeatures(track, window, 0, f.data());
+  // frames -1 (clamped to 0), 0, 1, 2 relative to frame 0, x in cm
+  EXPECT_FLOAT_EQ(f[0], 0);
+  EXPECT_FLOAT_EQ(f[3], 0);
+  EXPECT_FLOAT_EQ(f[6], 1);
+  EXPECT_FLOAT_EQ(f[9], 2);
+  EXPECT_FLOAT_EQ(f[12], 0);
+  EXPECT_FLOAT_EQ(f[15], 0.2f);
+}
+
+TEST(HandTrackTest, DetectionNoiseFollowsTheViewDirection) {
+  const CameraModel camera(TestCamera());
+  HandTrack track;
+  for (int t = 0; t < 2000; ++t) {
+    track.positions.push_back({0, 0.6, 0.2});
+    track.openness.push_back(1);
+  }
+  std::mt19937_64 rng(1);
+  HandTrack noisy = AddDetectionNoise(track, camera, /*lateral_cm=*/0, /*depth_cm=*/2, rng);
+  double along = 0, across = 0;
+  for (const Vec3& p : noisy.positions) {
+    Vec3 d{p[0], p[1] - 0.6, p[2] - 0.2};
+    const double f = d[0] * camera.forward()[0] + d[1] * camera.forward()[1] + d[2] * camera.forward()[2];
+    along += f * f;
+    across += d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - f * f;
+  }
+  EXPECT_NEAR(std::sqrt(along / 2000) * 100, 2.0, 0.2);
+  EXPECT_LT(across, 1e-12);
+}
+
+TEST(LabelerPoseTest, FindsTheHandAndRecoversTheActions) {
+  auto labeler = MakeLabeler("labeler-pose");
+  ASSERT_TRUE(labeler.ok()) << labeler.status().ToString();
+  EpisodeList train = Episodes(1, 10), validation = Episodes(100, 2);
+  Monitor monitor;
+  Status trained = (*labeler)->Train(train, &validation, monitor);
+  ASSERT_TRUE(trained.ok()) << trained.ToString();
+
+  const Episode held_out = Synthetic(500);
+  auto labels = (*labeler)->Label(VideoOf(held_out), "");
+  ASSERT_TRUE(labels.ok()) << labels.status().ToString();
+  ASSERT_EQ(labels->actions.size(), held_out.video.frames.size() - 1);
+  ASSERT_EQ(labels->states.size(), held_out.video.frames.size());
+  // the labelled hand is near the true one, the labelled directions well above chance (1/3)
+  double error = 0;
+  for (size_t t = 0; t < labels->states.size(); ++t) {
+    for (int a = 0; a < 3; ++a) error += std::pow(labels->states[t][a] - held_out.states[t][a], 2);
+  }
+  const double rms_cm = std::sqrt(error / static_cast<double>(labels->states.size())) * 100;
+  std::printf("[ measured ] hand error %.2f cm rms\n", rms_cm);
+  EXPECT_LT(rms_cm, 8.0);
+  const std::vector<double> agree = Agreement(*labels, held_out);
+  std::printf("[ measured ] agreement x %.2f y %.2f z %.2f grip %.2f\n", agree[0], agree[1], agree[2], agree[3]);
+  for (int d = 0; d < 3; ++d) EXPECT_GT(agree[d], 0.5) << "dimension " << d;
+
+  // the checkpoint labels alike
+  const fs::path dir = fs::temp_directory_path() / ("labeler-pose-test-" + std::to_string(::getpid()));
+  ASSERT_TRUE((*labeler)->Save(dir.string()).ok());
+  auto loaded = MakeLabeler("labeler-pose");
+  ASSERT_TRUE(loaded.ok());
+  Status load = (*loaded)->Load(dir.string());
+  ASSERT_TRUE(load.ok()) << load.ToString();
+  auto again = (*loaded)->Label(VideoOf(held_out), "");
+  ASSERT_TRUE(again.ok());
+  for (size_t t = 0; t < again->actions.size(); ++t) {
+    for (int d = 0; d < 4; ++d) EXPECT_NEAR(again->actions[t][d], labels->actions[t][d], 1e-5);
+  }
+  // the oracle refuses a checkpoint of the learned labeler, naming both
+  auto oracle = MakeLabeler("labeler-pose-oracle");
+  ASSERT_TRUE(oracle.ok());
+  Status wrong = (*oracle)->Load(dir.string());
+  EXPECT_THAT(wrong.message(), HasSubstr("holds a checkpoint of labeler-pose"));
+  fs::remove_all(dir);
+
+  // a video it cannot place in the world: no camera, or another camera or size
+  Video no_camera = VideoOf(held_out);
+  no_camera.camera.reset();
+  auto refused = (*labeler)->Label(no_camera, "");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(refused.status().message(), HasSubstr("does not say which camera rendered it"));
+  Video moved = VideoOf(held_out);
+  moved.camera->distance = 1.5;
+  refused = (*labeler)->Label(moved, "");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(refused.status().message(), HasSubstr("is not the camera the detector was trained on"));
+}
+
+TEST(LabelerPoseTest, TrainingDataWithoutACameraIsRefused) {
+  auto labeler = MakeLabeler("labeler-pose");
+  ASSERT_TRUE(labeler.ok());
+  EpisodeList train({Synthetic(1, /*with_camera=*/false)});
+  Monitor monitor;
+  Status s = (*labeler)->Train(train, nullptr, monitor);
+  EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(s.message(), HasSubstr("does not say which camera rendered its frames"));
+}
+
+TEST(LabelerPoseOracleTest, LabelsTheRecordedTrajectoryAndRefusesWithoutIt) {
+  auto oracle = MakeLabeler("labeler-pose-oracle");
+  ASSERT_TRUE(oracle.ok()) << oracle.status().ToString();
+  EXPECT_NE(Info("labeler-pose-oracle").flags & DEMOGEN_PLUGIN_FLAG_ORACLE, 0u);
+  EXPECT_EQ(Info("labeler-pose").flags & DEMOGEN_PLUGIN_FLAG_ORACLE, 0u);
+  EpisodeList train = Episodes(1, 10);
+  Monitor monitor;
+  ASSERT_TRUE((*oracle)->Train(train, nullptr, monitor).ok());
+
+  const Episode held_out = Synthetic(500);
+  nlohmann::json hand = nlohmann::json::array();
+  for (const auto& s : held_out.states) hand.push_back({s[0], s[1], s[2], s[3]});
+  auto labels = (*oracle)->Label(VideoOf(held_out), nlohmann::json{{"oracle_hand", hand}}.dump());
+  ASSERT_TRUE(labels.ok()) << labels.status().ToString();
+  const std::vector<double> agree = Agreement(*labels, held_out);
+  std::printf("[ measured ] pose oracle agreement x %.2f y %.2f z %.2f grip %.2f\n", agree[0], agree[1], agree[2], agree[3]);
+  for (int d = 0; d < 4; ++d) EXPECT_GT(agree[d], 0.6) << "dimension " << d;
+
+  auto refused = (*oracle)->Label(VideoOf(held_out), "{}");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(refused.status().message(), HasSubstr("record_oracle_actions = true"));
+  hand.erase(hand.begin());
+  refused = (*oracle)->Label(VideoOf(held_out), nlohmann::json{{"oracle_hand", hand}}.dump());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().message(), HasSubstr("oracle_hand rows for"));
+}
+
+}  // namespace
+}  // namespace demogen::labeler_pose
