@@ -24,3 +24,11 @@ target_compile_definitions(generation-table PRIVATE DEMOGEN_PLUGIN_DIR="${DEMOGE
 add_executable(idm-table idm_table/idm_table.cc)
 target_link_libraries(idm-table PRIVATE demogen::core demogen::jobs demogen::data demogen::tasks nlohmann_json::nlohmann_json)
 target_compile_definitions(idm-table PRIVATE DEMOGEN_PLUGIN_DIR="${DEMOGEN_PLUGIN_OUTPUT_DIR}")
+
+# step-response: how the hand follows the mocap on each backend and on MetaWorld's Sawyer arm
+if(TARGET demogen_mujoco_scene)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  add_executable(step-response step_response/step_response.cc)
+  target_include_directories(step-response SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(step-response PRIVATE demogen::core demogen::tasks demogen_mujoco_scene opencv_core opencv_imgproc opencv_imgcodecs)
+endif()

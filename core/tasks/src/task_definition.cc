@@ -777,9 +777,11 @@ Expected<TaskDefinition> ReadTask(const MergedDocument& doc) {
     task.scene.physics.gravity = r.Vector(*ph, "gravity", "physics", task.scene.physics.gravity);
   }
   if (const toml::table* g = SubTable(r, t, "gripper", "")) {
-    r.CheckKeys(*g, "gripper", {"init", "low", "high"});
+    r.CheckKeys(*g, "gripper", {"init", "low", "high", "weld_time_constant"});
     Gripper& gr = task.scene.gripper;
     gr.init_pos = r.Vector(*g, "init", "gripper", gr.init_pos);
+    gr.weld_time_constant = *r.Number(*g, "weld_time_constant", "gripper", gr.weld_time_constant);
+    if (!(gr.weld_time_constant > 0)) r.Fail("gripper.weld_time_constant", "must be > 0 (seconds)");
     gr.mocap_low = r.Vector(*g, "low", "gripper", gr.mocap_low);
     gr.mocap_high = r.Vector(*g, "high", "gripper", gr.mocap_high);
     for (size_t i = 0; i < 3; ++i) {

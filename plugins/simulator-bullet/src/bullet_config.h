@@ -47,8 +47,8 @@ struct BulletConfig {
     a->Visit(DEMOGEN_NVP(hand_mass), "mass of the floating hand in kg", Range{1e-3, 100.0});
     a->Visit(DEMOGEN_NVP(finger_mass), "mass of each finger in kg", Range{1e-4, 10.0});
     a->Visit(DEMOGEN_NVP(hand_frequency),
-             "natural frequency (rad/s) of the hand-to-mocap spring at the scene's weld time "
-             "constant of 0.02 s; scaled by 0.02 / gripper.weld_time_constant",
+             "natural frequency (rad/s) of the hand-to-mocap spring at the task suite's weld "
+             "time constant of 0.03 s; scaled by 0.03 / gripper.weld_time_constant",
              Range{1.0, 1000.0});
     a->Visit(DEMOGEN_NVP(hand_damping_ratio), "damping ratio of the hand-to-mocap spring",
              Range{0.0, 10.0});

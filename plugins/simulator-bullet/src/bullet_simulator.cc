@@ -556,8 +556,8 @@ Status BulletSimulator::BuildGripper() {
     world_->addConstraint(limit, /*disableCollisionsBetweenLinkedBodies=*/true);
   }
 
-  // the drive, calibrated at MuJoCo's weld time constant 0.02 s
-  double w = config_.hand_frequency * 0.02 / g.weld_time_constant;
+  // the drive, calibrated against MetaWorld's arm at the task suite's weld time constant 0.03 s
+  double w = config_.hand_frequency * 0.03 / g.weld_time_constant;
   HandDriveParams p;
   p.stiffness = w * w;
   p.damping = 2 * config_.hand_damping_ratio * w;

@@ -85,7 +85,10 @@ struct Gripper {
   double left_range = 0.03;            // l_close travel
   double pad_friction = 2.0;
   double finger_kp = 400;              // position servo gain
-  double weld_time_constant = 0.02;    // mocap weld stiffness (MuJoCo solref)
+  /// mocap weld stiffness (MuJoCo solref). MetaWorld's weld is 0.02 s, but it pulls a 7-DoF arm
+  /// of ~20 kg with damped joints; on this floating hand 0.03 s gives MetaWorld's measured step
+  /// response (tools/step_response against its XML in raw MuJoCo).
+  double weld_time_constant = 0.03;
   double tip_offset = 0.045;           // fingertip below the hand origin
 };
 
