@@ -189,6 +189,26 @@ TEST(HandTrackTest, LiftInvertsTheCameraAndSmoothAverages) {
   EXPECT_EQ(Smooth(track, 0).positions, track.positions);
 }
 
+TEST(HandTrackTest, HiddenFramesAreInterpolatedFromTheSeenOnes) {
+  std::vector<HandDetection> d(6);
+  for (size_t i = 0; i < d.size(); ++i) d[i] = {10.0 * static_cast<double>(i), 0, 1.0, 1.0, 0.9};
+  d[0].confidence = 0.1;                       // hidden at the start: the first seen frame repeats
+  d[2].confidence = d[3].confidence = 0.2;    // hidden between frames 1 and 4
+  d[2].u = d[3].u = 500;                      // where a hidden hand was "found"
+  EXPECT_EQ(FillHidden(d, 0.5), 3u);
+  EXPECT_DOUBLE_EQ(d[0].u, 10);
+  EXPECT_DOUBLE_EQ(d[2].u, 20);
+  EXPECT_DOUBLE_EQ(d[3].u, 30);
+  EXPECT_DOUBLE_EQ(d[5].u, 50);
+  // no frame seen: nothing to interpolate from, nothing changed
+  std::vector<HandDetection> none(3, HandDetection{7, 7, 1, 1, 0.1});
+  EXPECT_EQ(FillHidden(none, 0.5), 3u);
+  EXPECT_DOUBLE_EQ(none[1].u, 7);
+  // min_confidence 0 trusts every frame
+  std::vector<HandDetection> all(3, HandDetection{7, 7, 1, 1, 0.0});
+  EXPECT_EQ(FillHidden(all, 0.0), 0u);
+}
+
 TEST(HandTrackTest, FeaturesAreRelativeCentimetresThenOpenness) {
   HandTrack track;
   for (int t = 0; t < 5; ++t) {

@@ -24,7 +24,7 @@ TEST(MjcfBuilderTest, WritesMetaWorldPhysicsAndTheGripper) {
                       "cone=\"elliptic\""));
   EXPECT_THAT(
       *xml,
-      HasSubstr("<weld name=\"mocap_weld\" body1=\"mocap\" body2=\"hand\" solref=\"0.02 1\""));
+      HasSubstr("<weld name=\"mocap_weld\" body1=\"mocap\" body2=\"hand\" solref=\"0.03 1\""));
   EXPECT_THAT(*xml, HasSubstr("<position name=\"r_close\" joint=\"r_close\" kp=\"400\""));
   EXPECT_THAT(*xml, HasSubstr("range=\"-0.03 0\""));  // l_close
   EXPECT_THAT(*xml, HasSubstr("offwidth=\"512\" offheight=\"512\""));

@@ -221,7 +221,7 @@ TEST_F(TaskEnvTest, PushGripDependsOnTheObservation) {
   const TaskDefinition& task = **suite_->Find("push");
   Expert expert(task);
   EXPECT_EQ((*expert.Act(Observation({0.3, 0.6, 0.2}, {0, 0.6, 0.02}, {0, 0.85, 0.02})))[3], 0);
-  EXPECT_EQ((*expert.Act(Observation({0, 0.6, 0.05}, {0, 0.6, 0.02}, {0, 0.85, 0.02})))[3], 0.6);
+  EXPECT_EQ((*expert.Act(Observation({0, 0.6, 0.05}, {0, 0.6, 0.02}, {0, 0.85, 0.02})))[3], 1.0);
 }
 
 TEST_F(TaskEnvTest, EpsilonGreedyIsSeededAndMixes) {

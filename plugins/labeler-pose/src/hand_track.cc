@@ -16,6 +16,33 @@ HandTrack Lift(const std::vector<HandDetection>& detections, const CameraModel& 
   return track;
 }
 
+size_t FillHidden(std::vector<HandDetection>& detections, double min_confidence) {
+  std::vector<size_t> seen;
+  for (size_t i = 0; i < detections.size(); ++i) {
+    if (detections[i].confidence >= min_confidence) seen.push_back(i);
+  }
+  if (seen.empty()) return detections.size();
+  const size_t hidden = detections.size() - seen.size();
+  auto blend = [](const HandDetection& a, const HandDetection& b, double w) {
+    HandDetection out;
+    out.u = a.u + w * (b.u - a.u);
+    out.v = a.v + w * (b.v - a.v);
+    out.depth = a.depth + w * (b.depth - a.depth);
+    out.openness = a.openness + w * (b.openness - a.openness);
+    out.confidence = 0;  // interpolated, not seen
+    return out;
+  };
+  for (size_t i = 0; i < seen.front(); ++i) detections[i] = blend(detections[seen.front()], detections[seen.front()], 0);
+  for (size_t i = seen.back() + 1; i < detections.size(); ++i) detections[i] = blend(detections[seen.back()], detections[seen.back()], 0);
+  for (size_t k = 0; k + 1 < seen.size(); ++k) {
+    const size_t a = seen[k], b = seen[k + 1];
+    for (size_t i = a + 1; i < b; ++i) {
+      detections[i] = blend(detections[a], detections[b], static_cast<double>(i - a) / static_cast<double>(b - a));
+    }
+  }
+  return hidden;
+}
+
 HandTrack TrackOfStates(const std::vector<std::vector<double>>& states) {
   HandTrack track;
   for (const auto& s : states) {

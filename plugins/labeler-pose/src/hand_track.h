@@ -16,7 +16,14 @@ struct HandDetection {
   double u = 0, v = 0;     // image position of the hand origin
   double depth = 0;        // metres along the camera's view direction
   double openness = 0;     // the gripper observation (obs[3])
+  double confidence = 1;   // the heatmap's mass near the found position, in [0, 1]
 };
+
+/// Replaces the detections of frames below `min_confidence` by linear interpolation between
+/// the nearest frames at or above it (the first and last such frame repeat toward the ends).
+/// Returns the number of frames replaced; all of them when no frame reaches it (nothing is
+/// changed then).
+size_t FillHidden(std::vector<HandDetection>& detections, double min_confidence);
 
 /// The hand through a video: per frame its origin (world, metres) and gripper openness.
 struct HandTrack {

@@ -27,6 +27,7 @@ struct PoseConfig {
   double heatmap_sigma = 4.0;
   int64_t cache_mib = 3072;
   int64_t report_every = 50;
+  double min_confidence = 0.5;
   // the trajectory -> action model
   int window = 6;
   int smooth = 3;
@@ -67,6 +68,12 @@ struct PoseConfig {
              "until they do",
              Range{16, 1 << 20});
     a->Visit(DEMOGEN_NVP(report_every), "detector optimiser steps between reports", Range{1, 1000000});
+    a->Visit(DEMOGEN_NVP(min_confidence),
+             "a frame whose heatmap holds less than this share of its mass within 2 heatmap_sigma of the found "
+             "position is taken as the hand hidden (behind a door leaf, say): its position is interpolated from the "
+             "nearest frames where the hand was seen (when no frame reaches it, every detection is used as it "
+             "is); 0 = trust every frame",
+             Range{0.0, 1.0});
     a->Visit(DEMOGEN_NVP(window),
              "the trajectory -> action model reads frames t - window ... t + window + 1 around transition t",
              Range{1, 64});

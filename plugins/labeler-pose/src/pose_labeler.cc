@@ -452,6 +452,15 @@ class PoseLabeler final : public PoseLabelerBase {
     }
     try {
       DEMOGEN_ASSIGN_OR_RETURN(std::vector<HandDetection> detections, Detect(video));
+      const size_t hidden = FillHidden(detections, config_.min_confidence);
+      if (hidden == detections.size()) {
+        host_.logger().Warn("labeler-pose: no frame of the video's " + std::to_string(detections.size()) +
+                            " reaches min_confidence " + std::to_string(config_.min_confidence) +
+                            "; labelling from every detection as it is");
+      } else if (hidden > 0) {
+        host_.logger().Debug("labeler-pose: the hand was hidden in " + std::to_string(hidden) + " of " +
+                             std::to_string(detections.size()) + " frames; interpolated");
+      }
       return ActionsOf(Lift(detections, CameraModel(*video.camera)));
     } catch (const std::exception& e) {
       std::string what = e.what();
@@ -673,10 +682,15 @@ class PoseLabeler final : public PoseLabelerBase {
       }
       HandDetector net = detector_;  // the holder shares the module; forward is not const
       DetectorOutput d = net->forward(Normalise(torch::from_blob(pixels.data(), {n, 3, s, s}, torch::kUInt8)).to(device_));
-      torch::Tensor rows = torch::stack({d.u, d.v, d.depth, d.openness}, 1).to(torch::kCPU).contiguous();
+      // the heatmap's mass within 2 sigma of the found position: low when the hand is hidden
+      const double radius = 2 * config_.heatmap_sigma;
+      torch::Tensor d2 = (net->cell_x().unsqueeze(0) - d.u.unsqueeze(1)).pow(2) + (net->cell_y().unsqueeze(0) - d.v.unsqueeze(1)).pow(2);
+      torch::Tensor confidence = (torch::softmax(d.logits, -1) * d2.le(radius * radius).to(torch::kFloat)).sum(-1);
+      torch::Tensor rows = torch::stack({d.u, d.v, d.depth, d.openness, confidence}, 1).to(torch::kCPU).contiguous();
       const float* r = rows.data_ptr<float>();
       for (int64_t i = 0; i < n; ++i) {
-        out.push_back({r[4 * i] * sx, r[4 * i + 1] * sy, r[4 * i + 2] * header_.depth_std + header_.depth_mean, r[4 * i + 3]});
+        out.push_back({r[5 * i] * sx, r[5 * i + 1] * sy, r[5 * i + 2] * header_.depth_std + header_.depth_mean, r[5 * i + 3],
+                       r[5 * i + 4]});
       }
     }
     return out;
