@@ -112,11 +112,13 @@ Expected<double> RawStepsPerSecond(const Scene& scene, const Recording& rec, int
   return rec.controls.size() * repeats / total;
 }
 
-Expected<double> FramesPerSecond(Simulator& sim, const core::tasks::TaskDefinition& task, int size, int frames) {
+Expected<double> FramesPerSecond(Simulator& sim, const core::tasks::TaskDefinition& task, int size, bool high_quality,
+                                 int frames) {
   DEMOGEN_ASSIGN_OR_RETURN(auto env, core::tasks::TaskEnv::Create(sim, task));
   DEMOGEN_ASSIGN_OR_RETURN(auto obs, env.Reset(0));
   Camera camera;
   camera.width = camera.height = size;
+  camera.high_quality = high_quality;
   DEMOGEN_RETURN_IF_ERROR(sim.Render(camera).status());  // context and buffers
   auto start = Clock::now();
   for (int i = 0; i < frames; ++i) {
@@ -227,17 +229,25 @@ int main(int argc, char** argv) {
   for (const auto* b : backends) std::printf("  %s %.0fx", b->name.c_str(), sum[b->name].env / n / kMetaWorldPython);
   std::printf("   (target >= 20x)\n");
 
-  std::printf("\nframes/s (Render after each step, fast CPU settings, task %s)\n\n", tasks.front().c_str());
+  std::printf("\nframes/s (Render after each step, task %s; fast CPU settings, and high_quality: shadows and "
+              "multisampling)\n\n", tasks.front().c_str());
   auto task = suite->Find(tasks.front());
   for (size_t i = 0; i < sims.size(); ++i) {
     for (int size : {128, 512}) {
-      auto fps = FramesPerSecond(*sims[i], **task, size, frames);
-      if (!fps.ok()) {
-        std::printf("%-20s %3dx%-3d  %s\n", backends[i]->name.c_str(), size, size, fps.status().ToString().c_str());
-        continue;
+      double fast = 0;
+      for (bool hq : {false, true}) {
+        auto fps = FramesPerSecond(*sims[i], **task, size, hq, frames);
+        if (!fps.ok()) {
+          std::printf("%-20s %3dx%-3d %-4s  %s\n", backends[i]->name.c_str(), size, size, hq ? "hq" : "fast",
+                      fps.status().ToString().c_str());
+          continue;
+        }
+        if (!hq) fast = *fps;
+        std::printf("%-20s %3dx%-3d %-4s  %7.1f frames/s  (%5.1f ms/frame)", backends[i]->name.c_str(), size, size,
+                    hq ? "hq" : "fast", *fps, 1000.0 / *fps);
+        if (hq && fast > 0) std::printf("  %.1fx the fast frame's time", fast / *fps);
+        std::printf("\n");
       }
-      std::printf("%-20s %3dx%-3d  %7.1f frames/s  (%5.1f ms/frame)\n", backends[i]->name.c_str(), size, size, *fps,
-                  1000.0 / *fps);
     }
   }
   std::printf("\nanchor: MuJoCo 2.2.2 + OSMesa with the same fast settings, 6-9 ms at 128x128 and 12-14 ms at "
