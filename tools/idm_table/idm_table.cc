@@ -6,10 +6,13 @@
 //
 // Printed per task and pooled per mode: per-dimension bin accuracy with 3 bins uniform on
 // [-1, 1] (the figure), and for a model of more bins (256) the exact-bin and +-8-bin
-// accuracy and the MAE of the decoded actions. When the labeler returns the whole state vector
-// (labeler-idm with its default state_indices), the labelled states too: the hand's position
-// error in cm (obs/state[0:3]) and the finger opening's mean absolute error (obs/state[3]), the
-// states a state policy trains on.
+// accuracy and the MAE of the decoded actions. Beside them, for comparison with the paper's Table
+// 5, the authors' own metric: their asymmetric 3 bins (negative, [0, 1), exactly +1), averaged
+// over the 4 dimensions and every frame of 12-frame windows, padded frames included (which
+// inflates it by the padding's share). When the labeler returns states that start with
+// the hand (labeler-idm with its default state_indices, labeler-pose), the labelled states too:
+// the hand's position error in cm (obs/state[0:3]) and the finger opening's mean absolute error
+// (obs/state[3]), the states a state policy trains on.
 //
 //   idm-table --checkpoint runs/train-<time>/checkpoint --datasets runs/collect-<time>/datasets
 //             [--tasks fold1] [--max-episodes N] [--json FILE] [--plugin-path DIR]
@@ -95,14 +98,31 @@ struct Row {
   int episodes = 0;
   LabelTally coarse{3, 0};
   LabelTally fine;  // the model's own bins, +-8
-  // labelled states against the recorded ones, frame by frame (when the labeler returns them whole)
+  // the paper authors' Table 5 metric: their 3 bins int((a + 1) / 2 * 2) (negative, [0, 1), exactly
+  // +1), argmax == label over the 4 dimensions of every frame of 12-frame windows, the padding of
+  // an episode's last window counted as they count it (it always matches)
+  double authors_correct = 0, authors_counted = 0;
+  // labelled states against the recorded ones, frame by frame (when the labeler returns the hand)
   size_t state_frames = 0;
+
+  void AddAuthors(const std::vector<Action>& predicted, const std::vector<Action>& truth) {
+    auto bin = [](double a) { return std::clamp(static_cast<int>((a + 1) / 2 * 2), 0, 2); };
+    for (size_t t = 0; t < predicted.size(); ++t) {
+      for (size_t d = 0; d < 4 && d < predicted[t].size(); ++d) authors_correct += bin(predicted[t][d]) == bin(truth[t][d]);
+    }
+    constexpr size_t kWindow = 12;
+    const size_t padded = (kWindow - predicted.size() % kWindow) % kWindow;
+    authors_correct += 4.0 * static_cast<double>(padded);
+    authors_counted += 4.0 * static_cast<double>(predicted.size() + padded);
+  }
   double hand_error_m = 0, finger_error = 0;  // sums
 
   void AddStates(const std::vector<std::vector<double>>& labelled, const std::vector<std::vector<double>>& truth) {
     const size_t n = std::min(labelled.size(), truth.size());
+    // the hand (obs[0:3]) and the gripper openness (obs[3]), whether the labeler returns the whole
+    // state vector or only those
     for (size_t t = 0; t < n; ++t) {
-      if (labelled[t].size() != truth[t].size() || truth[t].size() < 4) return;
+      if (labelled[t].size() < 4 || truth[t].size() < 4) return;
     }
     for (size_t t = 0; t < n; ++t) {
       const double dx = labelled[t][0] - truth[t][0], dy = labelled[t][1] - truth[t][1], dz = labelled[t][2] - truth[t][2];
@@ -113,13 +133,16 @@ struct Row {
   }
   void MergeStates(const Row& other) {
     state_frames += other.state_frames;
+    authors_correct += other.authors_correct;
+    authors_counted += other.authors_counted;
     hand_error_m += other.hand_error_m;
     finger_error += other.finger_error;
   }
 };
 
 void PrintHeader(bool fine) {
-  std::printf("%-26s %-9s %4s %7s | %6s %6s %6s %6s %6s", "task", "mode", "eps", "trans", "x", "y", "z", "grip", "mean");
+  std::printf("%-26s %-9s %4s %7s | %6s %6s %6s %6s %6s | %7s", "task", "mode", "eps", "trans", "x", "y", "z", "grip", "mean",
+              "authors");
   if (fine) std::printf(" | %6s %6s %6s", "exact", "+-8", "MAE");
   std::printf(" | %7s %6s\n", "hand cm", "finger");
 }
@@ -140,6 +163,9 @@ nlohmann::ordered_json PrintRow(const Row& r, bool fine) {
     }
   }
   std::printf(" %6.3f", coarse->exact_accuracy);
+  const double authors = r.authors_correct / std::max(r.authors_counted, 1.0);
+  std::printf(" | %7.3f", authors);
+  j["authors_accuracy"] = authors;
   j["transitions"] = coarse->transitions;
   j["bin3_accuracy"] = coarse->bin_accuracy;
   j["bin3_mean"] = coarse->exact_accuracy;
@@ -272,6 +298,7 @@ int main(int argc, char** argv) {
     if (fine) {
       if (Status s = row.fine.Add(predicted, truth); !s.ok()) Die(src->Describe(index) + ": " + s.ToString());
     }
+    row.AddAuthors(predicted, truth);
     row.AddStates(labels.states, e.states);
     std::fprintf(stderr, "  %s: %zu transitions\n", src->Describe(index).c_str(), n);
   }
