@@ -14,6 +14,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "demogen/core/data/camera_metadata.h"
+#include "demogen/core/data/dataset_layout.h"
 #include "demogen/core/data/dataset_writer.h"
 #include "demogen/core/data/episode_source.h"
 #include "demogen/core/run_dir.h"
@@ -104,6 +106,21 @@ class RawFile {
     H5Dclose(set);
     H5Sclose(space);
   }
+  // replaces the string attribute `attr` of the object at `object` ("data") with `value`
+  void SetStringAttr(const std::string& object, const std::string& attr, const std::string& value) {
+    hid_t obj = H5Oopen(id_, object.c_str(), H5P_DEFAULT);
+    ASSERT_GE(obj, 0) << object;
+    if (H5Aexists(obj, attr.c_str()) > 0) H5Adelete(obj, attr.c_str());
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, value.size());
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, attr.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(H5Awrite(a, type, value.data()), 0);
+    H5Aclose(a);
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Oclose(obj);
+  }
   void SetNan(const std::string& name, size_t index) {
     hid_t set = H5Dopen2(id_, name.c_str(), H5P_DEFAULT);
     hid_t space = H5Dget_space(set);
@@ -179,7 +196,56 @@ TEST(DatasetEpisodeSourceTest, FiltersTasksAndReadsFolders) {
   EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(missing.status().message(), HasSubstr("nope.hdf5: no such dataset file"));
   fs::create_directories(dir / "empty");
-  EXPECT_THAT(DatasetEpisodeSource::Open({dir / "empty"}).status().message(), HasSubstr("holds no *.hdf5"));
+  EXPECT_THAT(DatasetEpisodeSource::Open({dir / "empty"}).status().message(), HasSubstr("empty: the folder holds no *.hdf5 dataset (it holds nothing)"));
+  // a folder of the wrong files says what it found; an unfinished write says so
+  fs::create_directories(dir / "unfinished");
+  std::ofstream(dir / "unfinished" / "reach.hdf5.partial") << "x";
+  std::ofstream(dir / "unfinished" / "notes.txt") << "x";
+  const std::string unfinished = DatasetEpisodeSource::Open({dir / "unfinished"}).status().message();
+  EXPECT_THAT(unfinished, HasSubstr("(it holds notes.txt, reach.hdf5.partial)"));
+  EXPECT_THAT(unfinished, HasSubstr("a *.partial file is a dataset whose writer never finished"));
+}
+
+TEST(DatasetEpisodeSourceTest, TheFramesCameraComesFromEnvArgsAndBadEnvArgsAreRefused) {
+  Scratch dir;
+  // a dataset that records its camera, as `demogen collect` writes it
+  DatasetInfo info;
+  info.provenance = "expert";
+  Camera camera;
+  camera.width = 8;
+  camera.height = 6;
+  camera.distance = 1.25;
+  info.env_args = *MakeEnvArgs("reach", kEnvTypeGym, std::string("{\"camera\": ") + CameraJson(camera, "agentview") + "}");
+  const fs::path path = dir / "camera.hdf5";
+  {
+    auto writer = DatasetWriter::Create(path, info);
+    ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+    ASSERT_TRUE(writer->Append(MakeEpisode("reach", 0, 4, true), "agentview").ok());
+    ASSERT_TRUE(writer->Commit().ok());
+  }
+  {
+    auto source = DatasetEpisodeSource::Open({path});  // closed again before the raw edit below
+    ASSERT_TRUE(source.ok()) << source.status().ToString();
+    for (bool with_video : {true, false}) {
+      auto e = source->Read(0, with_video);
+      ASSERT_TRUE(e.ok());
+      ASSERT_TRUE(e->video.camera.has_value()) << "with_video " << with_video;
+      EXPECT_EQ(e->video.camera->width, 8);
+      EXPECT_DOUBLE_EQ(e->video.camera->distance, 1.25);
+    }
+  }
+  // another camera's name: the frames of "agentview" have no known camera
+  EpisodeSourceOptions other;
+  other.camera = "agentview";
+  auto renamed = WriteDataset(dir / "plain.hdf5", {"reach"}, 1);
+  auto plain = DatasetEpisodeSource::Open({renamed}, other);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(plain->Read(0, true)->video.camera.has_value());
+  // env_args that is not JSON is refused at open, naming the file
+  { RawFile(path).SetStringAttr("data", "env_args", "{not json"); }
+  auto broken = DatasetEpisodeSource::Open({path});
+  EXPECT_EQ(broken.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(broken.status().message(), HasSubstr("camera.hdf5: env_args is not a JSON object"));
 }
 
 TEST(DatasetEpisodeSourceTest, BrokenEpisodesAreInvalidArgumentNamingFileDemoAndKey) {

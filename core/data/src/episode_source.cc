@@ -25,11 +25,28 @@ Expected<std::vector<fs::path>> ExpandPath(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
     std::vector<fs::path> files;
+    std::vector<std::string> others;
     for (const auto& entry : fs::directory_iterator(path, ec)) {
-      if (entry.is_regular_file() && entry.path().extension() == ".hdf5") files.push_back(entry.path());
+      if (entry.is_regular_file() && entry.path().extension() == ".hdf5") {
+        files.push_back(entry.path());
+      } else {
+        others.push_back(entry.path().filename().string());
+      }
     }
     std::sort(files.begin(), files.end());
-    if (files.empty()) return InvalidArgumentError(path.string() + ": the folder holds no *.hdf5 dataset");
+    if (files.empty()) {
+      // what it holds instead, so a wrong folder or an unfinished write is plain
+      std::sort(others.begin(), others.end());
+      std::string held = others.empty() ? "nothing" : "";
+      for (size_t i = 0; i < others.size() && i < 8; ++i) held += (i ? ", " : "") + others[i];
+      if (others.size() > 8) held += ", ... (" + std::to_string(others.size()) + " entries)";
+      const bool partial = std::any_of(others.begin(), others.end(), [](const std::string& n) {
+        return n.size() > 8 && n.compare(n.size() - 8, 8, ".partial") == 0;
+      });
+      return InvalidArgumentError(path.string() + ": the folder holds no *.hdf5 dataset (it holds " + held + ")" +
+                                  (partial ? "; a *.partial file is a dataset whose writer never finished: collect it again"
+                                           : "; `demogen collect` writes them into <run>/datasets/"));
+    }
     return files;
   }
   if (!fs::exists(path, ec)) {
