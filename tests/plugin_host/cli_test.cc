@@ -116,6 +116,14 @@ TEST(CliTest, PluginsCheckRunsTheConformanceKit) {
   EXPECT_EQ(failing.code, 1) << failing.output;
   EXPECT_THAT(failing.output, HasSubstr("CreatesAndDestroysRepeatedly"));
   EXPECT_THAT(failing.output, HasSubstr("cannot reach http://127.0.0.1:9"));
+  // a plugin's name instead of a library: found in the search path (--plugin-path too)
+  Result named = Cli("plugins check fixture.echo --plugin-path " + kFixtures);
+  EXPECT_EQ(named.code, 0) << named.output;
+  EXPECT_THAT(named.output, HasSubstr("GenericConformance"));
+  Result typo = Cli("plugins check fixture.ech --plugin-path " + kFixtures);
+  EXPECT_EQ(typo.code, 2) << typo.output;
+  EXPECT_THAT(typo.output, HasSubstr("'fixture.ech' is neither a library file nor a plugin's name"));
+  EXPECT_THAT(typo.output, HasSubstr("did you mean 'fixture.echo'"));
 }
 
 TEST(CliTest, EveryVerbHasHelpAndBadUsageIsExitCode2) {

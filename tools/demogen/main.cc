@@ -112,29 +112,48 @@ void PrintInfo(const core::PluginInfo& p) {
             << (p.schema.empty() ? std::string("  (none)\n") : p.schema.Describe());
 }
 
-int PluginsInfo(const std::string& name, const std::vector<std::string>& paths, bool schema_only) {
-  auto registry = MakeRegistry(paths);
-  registry->LoadAll();
+// the plugin named `name` in the search path, or the report a run gives: where it looked, what
+// it refused, what exists
+demogen::Expected<const core::PluginInfo*> FindPluginByName(core::PluginRegistry& registry, const std::string& name) {
+  registry.LoadAll();
   std::vector<std::string> names;
-  for (const auto* p : registry->List()) {
-    if (p->name == name) {
-      if (schema_only) std::cout << p->schema_text;
-      else PrintInfo(*p);
-      return kOk;
-    }
+  for (const auto* p : registry.List()) {
+    if (p->name == name) return p;
     names.push_back(p->name);
   }
-  // the same report a run gives: where it looked, what it refused, what exists
   std::string report = "no plugin named '" + name + "'" + core::DidYouMean(name, names) +
                        "; found: " + (names.empty() ? "(none)" : core::Join(names));
-  for (const auto& d : registry->search_dirs()) report += "\n- Searched : " + d.path + "  [" + d.origin + "]";
-  for (const auto& r : registry->rejections()) {
+  for (const auto& d : registry.search_dirs()) report += "\n- Searched : " + d.path + "  [" + d.origin + "]";
+  for (const auto& r : registry.rejections()) {
     report += "\n- Rejected : " + r.library_path + (r.plugin.empty() ? "" : " [" + r.plugin + "]") + ": " + r.reason;
   }
-  return Fail(demogen::NotFoundError(report), kUsageError);
+  return demogen::NotFoundError(report);
 }
 
-int PluginsCheck(const std::string& library, const std::string& plugin, const std::string& config) {
+int PluginsInfo(const std::string& name, const std::vector<std::string>& paths, bool schema_only) {
+  auto registry = MakeRegistry(paths);
+  auto found = FindPluginByName(*registry, name);
+  if (!found.ok()) return Fail(found.status(), kUsageError);
+  if (schema_only) std::cout << (*found)->schema_text;
+  else PrintInfo(**found);
+  return kOk;
+}
+
+// `target` is a library path, or a plugin's name looked up in the search path
+int PluginsCheck(const std::string& target, std::string plugin, const std::string& config, const std::vector<std::string>& paths) {
+  std::string library = target;
+  std::error_code ec;
+  if (!fs::is_regular_file(target, ec)) {
+    auto registry = MakeRegistry(paths);
+    auto found = FindPluginByName(*registry, target);
+    if (!found.ok()) {
+      return Fail(demogen::NotFoundError("'" + target + "' is neither a library file nor a plugin's name: " +
+                                         found.status().message()),
+                  kUsageError);
+    }
+    library = (*found)->library_path;
+    if (plugin.empty()) plugin = target;
+  }
   std::string checker = (fs::path(core::ExecutableDir()) / "demogen-plugin-check").string();
   if (!fs::exists(checker)) {
     return Fail(demogen::NotFoundError("the conformance runner '" + checker +
@@ -363,11 +382,13 @@ int main(int argc, char** argv) {
   info->callback([&] { result = PluginsInfo(info_name, plugin_paths, schema_only); });
 
   std::string check_lib, check_plugin, check_config;
-  auto* check = plugins->add_subcommand("check", "Run the conformance kit on a plugin library");
-  check->add_option("library", check_lib, "Path of the plugin's .so")->required()->check(CLI::ExistingFile);
+  auto* check = plugins->add_subcommand("check", "Run the conformance kit on a plugin library, or on a plugin by name");
+  check->add_option("library", check_lib, "Path of the plugin's .so, or a plugin's name (searched as `plugins list` searches)")
+      ->required();
   check->add_option("--plugin", check_plugin, "Only this plugin of the library");
   check->add_option("--config", check_config, "TOML file with a [<plugin name>] table of test settings");
-  check->callback([&] { result = PluginsCheck(check_lib, check_plugin, check_config); });
+  check->add_option("--plugin-path", plugin_paths, "Extra directories to search for a plugin named by name");
+  check->callback([&] { result = PluginsCheck(check_lib, check_plugin, check_config, plugin_paths); });
 
   // config
   auto* config = app.add_subcommand("config", "Validate configurations");
