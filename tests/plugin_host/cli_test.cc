@@ -85,6 +85,10 @@ TEST(CliTest, PluginsListAndInfo) {
   EXPECT_THAT(list.output, HasSubstr("\"name\": \"fixture.echo\""));
   EXPECT_THAT(list.output, HasSubstr("\"kind\": \"prompt_expander\""));
   EXPECT_THAT(list.output, HasSubstr("rejected: " + kFixtures + "/libfixture-abi-major.so"));
+  // the table form lists a refused library on stdout, beside the plugins
+  Result table = Cli("plugins list --plugin-path " + kFixtures + " 2>/dev/null | cat");
+  EXPECT_EQ(table.code, 0) << table.output;
+  EXPECT_THAT(table.output, HasSubstr("rejected: " + kFixtures + "/libfixture-abi-major.so"));
   Result info = Cli("plugins info fixture.echo --plugin-path " + kFixtures);
   EXPECT_EQ(info.code, 0) << info.output;
   EXPECT_THAT(info.output, HasSubstr("repeat (int) = 1  min 1  max 5"));

@@ -92,8 +92,14 @@ int PluginsList(const std::vector<std::string>& paths, bool json) {
     }
   }
   for (const auto& w : registry->warnings()) std::cerr << "warning: " << w << "\n";
+  // a library refused is part of the listing (on stdout), so a missing plugin is not a mystery
   for (const auto& r : registry->rejections()) {
-    if (r.plugin.empty()) std::cerr << "rejected: " << r.library_path << ": " << r.reason << "\n";
+    if (!r.plugin.empty()) continue;
+    if (json) {
+      std::cerr << "rejected: " << r.library_path << ": " << r.reason << "\n";
+    } else {
+      std::printf("rejected: %s: %s\n", r.library_path.c_str(), r.reason.c_str());
+    }
   }
   return kOk;
 }
