@@ -8,7 +8,7 @@ add_library(demogen_jobs SHARED
   src/generate_job.cc
   src/label_job.cc
   src/train_job.cc
-  src/trained_labeler.cc)
+  src/trained_plugin.cc)
 add_library(demogen::jobs ALIAS demogen_jobs)
 set_target_properties(demogen_jobs PROPERTIES OUTPUT_NAME demogen_jobs EXPORT_NAME jobs
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

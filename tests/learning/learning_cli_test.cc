@@ -135,7 +135,16 @@ TEST_F(LearningCliTest, TrainHoldsOutFewShotValidationAndSavesACheckpoint) {
   Result e = Cli("eval " + Fixture() + " --checkpoint " + (out / "checkpoint").string() +
                  " --tasks reach --episodes 1 --videos 0 --out " + Dir("eval-trained").string());
   ASSERT_EQ(e.code, 0) << e.output;
-  EXPECT_EQ(ReadJson(Dir("eval-trained") / "results.json")["tasks"]["reach"]["episodes"], 1);
+  json results = ReadJson(Dir("eval-trained") / "results.json");
+  EXPECT_EQ(results["tasks"]["reach"]["episodes"], 1);
+  // built with the train run's [policy_learner.config], and saying so
+  EXPECT_EQ(results["policy"]["config"], (out / "config.resolved.toml").string());
+  EXPECT_THAT(e.output, HasSubstr("configured from " + (out / "config.resolved.toml").string()));
+  Result own = Cli("eval " + Fixture() + " --checkpoint " + (out / "checkpoint").string() +
+                   " --tasks reach --episodes 1 --videos 0 --set eval.config_from_checkpoint=false --out " +
+                   Dir("eval-own-config").string());
+  ASSERT_EQ(own.code, 0) << own.output;
+  EXPECT_EQ(ReadJson(Dir("eval-own-config") / "results.json")["policy"]["config"], "this run's [policy_learner.config]");
 }
 
 TEST_F(LearningCliTest, TrainRefusesExpertDemosOfZeroShotTasks) {

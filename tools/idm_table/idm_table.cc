@@ -39,7 +39,7 @@
 #include "demogen/core/data/episode_source.h"
 #include "demogen/core/data/label_metrics.h"
 #include "demogen/core/host.h"
-#include "demogen/core/jobs/trained_labeler.h"
+#include "demogen/core/jobs/trained_plugin.h"
 #include "demogen/core/plugin_registry.h"
 #include "demogen/core/tasks/task_suite.h"
 #include "demogen/dynamics_labeler.h"
@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
   if (checkpoint.empty() || datasets.empty()) Die("give --checkpoint and --datasets (see --help)");
 
   // the labeler as it was trained, and what it trained on
-  core::TrainedLabeler trained = OrDie(core::ReadTrainedLabeler(checkpoint), "--checkpoint");
+  core::TrainedPlugin trained = OrDie(core::ReadTrainedPlugin(checkpoint, DynamicsLabeler::kKind), "--checkpoint");
   const fs::path run = fs::path(checkpoint).parent_path();
   core::ConfigDocument train_config = OrDie(core::LoadConfigFile(trained.resolved_config.string()), "train config");
   const int validation_episodes = static_cast<int>(train_config.table["train"]["validation_episodes"].value_or(int64_t{2}));

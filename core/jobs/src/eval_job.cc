@@ -25,6 +25,8 @@
 
 #include "camera_settings.h"
 #include "demogen/core/data/video_writer.h"
+#include "demogen/core/host.h"
+#include "demogen/core/jobs/trained_plugin.h"
 #include "demogen/core/logging.h"
 #include "demogen/core/progress.h"
 #include "demogen/core/tasks/task_env.h"
@@ -44,6 +46,11 @@ constexpr const char* kSchema = R"schema(
 type = "string"
 doc = "the checkpoint to load: what `demogen train` saved (runs/train-<time>/checkpoint)"
 default = ""
+
+[config_from_checkpoint]
+type = "bool"
+doc = "build the policy with the [policy_learner.config] of the train run that saved the checkpoint (its config.resolved.toml), so the architecture matches; false, or no such file: this run's config"
+default = true
 
 [episodes]
 type = "int"
@@ -198,10 +205,31 @@ Status RunEvalJob(JobContext& context) {
                                 "train run saved, e.g. runs/train-<time>/checkpoint)");
   }
 
-  // the policy, loaded; the simulator
-  DEMOGEN_ASSIGN_OR_RETURN(auto policy, context.Create<PolicyLearner>());
+  // the policy, built as it was trained (the train run's config beside the checkpoint), loaded
   const PluginInfo& plugin = *context.config().plugins.at(std::string(PolicyLearner::kKind)).info;
-  DEMOGEN_RETURN_IF_ERROR(policy->Load(s.checkpoint));
+  Config policy_config = context.config().plugins.at(std::string(PolicyLearner::kKind)).config;
+  std::string config_source = "this run's [policy_learner.config]";
+  if (*section.GetBool("config_from_checkpoint")) {
+    auto trained = ReadTrainedPlugin(s.checkpoint, PolicyLearner::kKind);
+    if (trained.ok()) {
+      if (trained->plugin != plugin.name) {
+        return InvalidArgumentError("eval.checkpoint: " + s.checkpoint + " was trained by " + trained->plugin + " (" +
+                                    trained->resolved_config.string() + "), not " + plugin.name + ". Fix: --policy " +
+                                    trained->plugin + ", or give a checkpoint of " + plugin.name);
+      }
+      policy_config = trained->config;
+      config_source = trained->resolved_config.string();
+    } else if (trained.status().code() != StatusCode::kNotFound) {
+      return trained.status().WithPrefix("eval.checkpoint");
+    }
+  }
+  HostLog().Info("eval: " + plugin.name + " configured from " + config_source);
+  auto host = std::make_shared<PluginHost>("plugin." + plugin.name, context.run_dir().path(), "");
+  DEMOGEN_ASSIGN_OR_RETURN(auto policy, CreatePlugin<PolicyLearner>(context.registry(), plugin, policy_config, host));
+  if (Status loaded = policy->Load(s.checkpoint); !loaded.ok()) {
+    return loaded.WithPrefix("eval.checkpoint: " + plugin.name + " (configured from " + config_source + ") could not load " +
+                             s.checkpoint);
+  }
   DEMOGEN_ASSIGN_OR_RETURN(auto simulator, context.Create<Simulator>());
   const std::string backend = context.config().plugins.at(std::string(Simulator::kKind)).info->name;
   const fs::path videos = fs::path(context.run_dir().path()) / "videos";
@@ -209,7 +237,7 @@ Status RunEvalJob(JobContext& context) {
   HostLog().Info("eval: " + plugin.name + " (" + s.checkpoint + ") on " + std::to_string(selected.size()) +
                  " tasks x " + std::to_string(s.episodes) + " episodes on " + backend + ", seeds " +
                  std::to_string(s.first_seed) + ".." + std::to_string(s.first_seed + s.episodes - 1));
-  ordered_json results = {{"policy", {{"plugin", plugin.name}, {"version", plugin.version}}},
+  ordered_json results = {{"policy", {{"plugin", plugin.name}, {"version", plugin.version}, {"config", config_source}}},
                           {"checkpoint", fs::absolute(s.checkpoint, ec).string()},
                           {"simulator", backend},
                           {"episodes_per_task", s.episodes},

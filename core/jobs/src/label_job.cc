@@ -29,7 +29,7 @@
 #include "demogen/core/data/dataset_writer.h"
 #include "demogen/core/data/frames_file.h"
 #include "demogen/core/host.h"
-#include "demogen/core/jobs/trained_labeler.h"
+#include "demogen/core/jobs/trained_plugin.h"
 #include "demogen/core/logging.h"
 #include "demogen/core/progress.h"
 #include "demogen/dynamics_labeler.h"
@@ -160,7 +160,7 @@ Status RunLabelJob(JobContext& context) {
   Config labeler_config = config.plugins.at(std::string(DynamicsLabeler::kKind)).config;
   std::string config_source = "this run's [dynamics_labeler.config]";
   if (*section.GetBool("config_from_checkpoint")) {
-    auto trained = ReadTrainedLabeler(checkpoint);
+    auto trained = ReadTrainedPlugin(checkpoint, DynamicsLabeler::kKind);
     if (trained.ok()) {
       if (trained->plugin != plugin.name) {
         return InvalidArgumentError("label.checkpoint: " + checkpoint + " was trained by " + trained->plugin + " (" +

@@ -1,28 +1,27 @@
-// The configuration a labeler checkpoint was trained with, from its train run's resolved config.
-#include "demogen/core/jobs/trained_labeler.h"
+// The configuration a checkpoint was trained with, from its train run's resolved config.
+#include "demogen/core/jobs/trained_plugin.h"
 
 #include <sstream>
 
 #include "demogen/core/config_file.h"
-#include "demogen/dynamics_labeler.h"
 
 namespace demogen::core {
 
-Expected<TrainedLabeler> ReadTrainedLabeler(const std::filesystem::path& checkpoint) {
+Expected<TrainedPlugin> ReadTrainedPlugin(const std::filesystem::path& checkpoint, std::string_view kind_name) {
   const std::filesystem::path file = checkpoint.parent_path() / "config.resolved.toml";
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) {
     return NotFoundError("no " + file.string() + " beside the checkpoint " + checkpoint.string());
   }
   DEMOGEN_ASSIGN_OR_RETURN(ConfigDocument doc, LoadConfigFile(file.string()));
-  const std::string kind(DynamicsLabeler::kKind);
+  const std::string kind(kind_name);
   const toml::table* section = doc.table[kind].as_table();
   const auto plugin = section ? (*section)["plugin"].value<std::string>() : std::nullopt;
   if (!plugin) {
     return InvalidArgumentError(file.string() + " has no [" + kind +
-                                "] plugin: the checkpoint beside it was not saved by `demogen train --labeler`");
+                                "] plugin: the checkpoint beside it was not saved by a `demogen train` of that kind");
   }
-  TrainedLabeler out;
+  TrainedPlugin out;
   out.plugin = *plugin;
   out.resolved_config = file;
   if (const toml::table* config = (*section)["config"].as_table(); config != nullptr && !config->empty()) {
