@@ -209,6 +209,20 @@ TEST(HandTrackTest, HiddenFramesAreInterpolatedFromTheSeenOnes) {
   EXPECT_EQ(FillHidden(all, 0.0), 0u);
 }
 
+TEST(HandTrackTest, MirroredNegatesTheChosenHorizontalAxesOnly) {
+  HandTrack track;
+  track.positions = {{0.1, 0.6, 0.2}, {-0.05, 0.7, 0.3}};
+  track.openness = {0.4, 0.9};
+  HandTrack x = Mirrored(track, -1, 1), xy = Mirrored(track, -1, -1), none = Mirrored(track, 1, 1);
+  EXPECT_EQ(none.positions, track.positions);
+  EXPECT_DOUBLE_EQ(x.positions[0][0], -0.1);
+  EXPECT_DOUBLE_EQ(x.positions[0][1], 0.6);
+  EXPECT_DOUBLE_EQ(xy.positions[1][0], 0.05);
+  EXPECT_DOUBLE_EQ(xy.positions[1][1], -0.7);
+  EXPECT_DOUBLE_EQ(xy.positions[1][2], 0.3);  // z (gravity's axis) is never mirrored
+  EXPECT_EQ(xy.openness, track.openness);
+}
+
 TEST(HandTrackTest, FeaturesAreRelativeCentimetresThenOpenness) {
   HandTrack track;
   for (int t = 0; t < 5; ++t) {
@@ -290,6 +304,23 @@ TEST(LabelerPoseTest, FindsTheHandAndRecoversTheActions) {
   ASSERT_TRUE(oracle.ok());
   Status wrong = (*oracle)->Load(dir.string());
   EXPECT_THAT(wrong.message(), HasSubstr("holds a checkpoint of labeler-pose"));
+
+  // detector_from: a labeler that reuses this detector and fits only its own response model
+  // places the hand exactly where this one does
+  auto reuse = MakeLabeler("labeler-pose", "detector_from = \"" + dir.string() + "\"\nmirror_xy = false\n");
+  ASSERT_TRUE(reuse.ok()) << reuse.status().ToString();
+  Status retrained = (*reuse)->Train(train, &validation, monitor);
+  ASSERT_TRUE(retrained.ok()) << retrained.ToString();
+  auto reused = (*reuse)->Label(VideoOf(held_out), "");
+  ASSERT_TRUE(reused.ok()) << reused.status().ToString();
+  for (size_t t = 0; t < reused->states.size(); ++t) {
+    for (int a = 0; a < 4; ++a) EXPECT_NEAR(reused->states[t][a], labels->states[t][a], 1e-6);
+  }
+  auto missing = MakeLabeler("labeler-pose", "detector_from = \"" + (dir / "absent").string() + "\"\n");
+  ASSERT_TRUE(missing.ok());
+  Status refused_reuse = (*missing)->Train(train, nullptr, monitor);
+  EXPECT_FALSE(refused_reuse.ok());
+  EXPECT_THAT(refused_reuse.message(), HasSubstr("absent"));
   fs::remove_all(dir);
 
   // a video it cannot place in the world: no camera, or another camera or size

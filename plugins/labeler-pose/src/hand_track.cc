@@ -52,6 +52,12 @@ HandTrack TrackOfStates(const std::vector<std::vector<double>>& states) {
   return track;
 }
 
+HandTrack Mirrored(const HandTrack& track, double sx, double sy) {
+  HandTrack out = track;
+  for (Vec3& p : out.positions) p[0] *= sx, p[1] *= sy;
+  return out;
+}
+
 HandTrack Smooth(const HandTrack& track, int half) {
   if (half <= 0 || track.size() == 0) return track;
   const int64_t n = static_cast<int64_t>(track.size());

@@ -38,6 +38,9 @@ HandTrack Lift(const std::vector<HandDetection>& detections, const CameraModel& 
 /// The track of a labelled episode's states: obs[0:3] is the hand, obs[3] the openness.
 HandTrack TrackOfStates(const std::vector<std::vector<double>>& states);
 
+/// The track mirrored: x positions times `sx`, y positions times `sy` (each +1 or -1).
+HandTrack Mirrored(const HandTrack& track, double sx, double sy);
+
 /// The moving average over frames t - half ... t + half (the ends repeat the first and last
 /// frame) of positions and openness; half = 0 returns the track as it is.
 HandTrack Smooth(const HandTrack& track, int half);

@@ -35,6 +35,8 @@ struct PoseConfig {
   int response_epochs = 20;
   double lateral_noise_cm = 0.3;
   double depth_noise_cm = 1.5;
+  bool mirror_xy = true;
+  std::string detector_from;
 
   template <typename Archive>
   void Serialize(Archive* a) {
@@ -91,6 +93,13 @@ struct PoseConfig {
     a->Visit(DEMOGEN_NVP(depth_noise_cm),
              "the same along the view direction, where one camera sees least (cm); the pose oracle trains with none",
              Range{0.0, 100.0});
+    a->Visit(DEMOGEN_NVP(mirror_xy),
+             "train the trajectory -> action model on every episode also mirrored in x, in y and in both (positions "
+             "and actions negated together; the free hand's response is symmetric in them, unlike z under gravity), "
+             "so that a hand that does not move carries no direction the few-shot tasks happened to push in");
+    a->Visit(DEMOGEN_NVP(detector_from),
+             "a labeler-pose checkpoint folder whose detector is reused as it is: Train then fits only the trajectory "
+             "-> action model (an ablation of its settings without training the detector again); empty = train both");
   }
 };
 

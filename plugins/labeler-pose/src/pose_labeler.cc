@@ -247,22 +247,30 @@ class PoseLabelerBase : public DynamicsLabeler {
 
   // the training transitions' features (with fresh detection noise when `noisy`) and actions
   Status ResponseData(const std::vector<HandTrack>& tracks, const std::vector<std::vector<Action>>& actions,
-                      const std::vector<std::optional<Camera>>& cameras, bool noisy, std::mt19937_64& rng,
+                      const std::vector<std::optional<Camera>>& cameras, bool noisy, bool mirror, std::mt19937_64& rng,
                       std::vector<float>* features, std::vector<float>* targets) const {
     const int64_t width = ResponseFeatureCount(config_.window);
     features->clear();
     targets->clear();
+    // the episodes as they are and, with mirror_xy, mirrored in x, y and both
+    const std::vector<std::array<double, 2>> mirrors =
+        mirror ? std::vector<std::array<double, 2>>{{1, 1}, {-1, 1}, {1, -1}, {-1, -1}} : std::vector<std::array<double, 2>>{{1, 1}};
     for (size_t e = 0; e < tracks.size(); ++e) {
-      HandTrack track = tracks[e];
-      if (noisy && (config_.lateral_noise_cm > 0 || config_.depth_noise_cm > 0)) {
-        track = AddDetectionNoise(track, CameraModel(*cameras[e]), config_.lateral_noise_cm, config_.depth_noise_cm, rng);
-      }
-      track = Smooth(track, config_.smooth);
-      for (size_t t = 0; t < actions[e].size(); ++t) {
-        const size_t at = features->size();
-        features->resize(at + static_cast<size_t>(width));
-        ResponseFeatures(track, config_.window, t, features->data() + at);
-        for (int64_t d = 0; d < kActionDim; ++d) targets->push_back(static_cast<float>(std::clamp(actions[e][t][d], -1.0, 1.0)));
+      for (const auto& [sx, sy] : mirrors) {
+        HandTrack track = tracks[e];
+        if (noisy && (config_.lateral_noise_cm > 0 || config_.depth_noise_cm > 0)) {
+          track = AddDetectionNoise(track, CameraModel(*cameras[e]), config_.lateral_noise_cm, config_.depth_noise_cm, rng);
+        }
+        track = Smooth(Mirrored(track, sx, sy), config_.smooth);
+        for (size_t t = 0; t < actions[e].size(); ++t) {
+          const size_t at = features->size();
+          features->resize(at + static_cast<size_t>(width));
+          ResponseFeatures(track, config_.window, t, features->data() + at);
+          const double sign[kActionDim] = {sx, sy, 1, 1};
+          for (int64_t d = 0; d < kActionDim; ++d) {
+            targets->push_back(static_cast<float>(sign[d] * std::clamp(actions[e][t][d], -1.0, 1.0)));
+          }
+        }
       }
     }
     return OkStatus();
@@ -317,7 +325,7 @@ class PoseLabelerBase : public DynamicsLabeler {
     torch::manual_seed(config_.seed);
     const int64_t width = ResponseFeatureCount(config_.window);
     std::vector<float> features, targets;
-    DEMOGEN_RETURN_IF_ERROR(ResponseData(tracks, actions, cameras, noisy, rng, &features, &targets));
+    DEMOGEN_RETURN_IF_ERROR(ResponseData(tracks, actions, cameras, noisy, config_.mirror_xy, rng, &features, &targets));
     const int64_t n = static_cast<int64_t>(targets.size()) / kActionDim;
     if (n == 0) return InvalidArgumentError(plugin_ + ": the training episodes hold no transitions");
 
@@ -337,7 +345,9 @@ class PoseLabelerBase : public DynamicsLabeler {
     const auto start = std::chrono::steady_clock::now();
     for (int epoch = 0; epoch < config_.response_epochs; ++epoch) {
       if (monitor.StopRequested()) break;
-      if (epoch > 0) DEMOGEN_RETURN_IF_ERROR(ResponseData(tracks, actions, cameras, noisy, rng, &features, &targets));
+      if (epoch > 0) {
+        DEMOGEN_RETURN_IF_ERROR(ResponseData(tracks, actions, cameras, noisy, config_.mirror_xy, rng, &features, &targets));
+      }
       torch::Tensor xs = ((torch::from_blob(features.data(), {n, width}, torch::kFloat) - mean) / std).to(device_);
       torch::Tensor ys = torch::from_blob(targets.data(), {n, kActionDim}, torch::kFloat).to(device_);
       torch::Tensor order = torch::randperm(n, torch::TensorOptions().dtype(torch::kLong));
@@ -360,7 +370,8 @@ class PoseLabelerBase : public DynamicsLabeler {
     // agreement with the executed actions on validation episodes (noised as in training)
     std::string figures;
     if (!val_tracks.empty()) {
-      DEMOGEN_RETURN_IF_ERROR(ResponseData(val_tracks, val_actions, val_cameras, noisy, rng, &features, &targets));
+      // validation episodes as they were recorded, never mirrored
+      DEMOGEN_RETURN_IF_ERROR(ResponseData(val_tracks, val_actions, val_cameras, noisy, false, rng, &features, &targets));
       const int64_t m = static_cast<int64_t>(targets.size()) / kActionDim;
       torch::NoGradGuard no_grad;
       torch::Tensor pred =
@@ -381,7 +392,8 @@ class PoseLabelerBase : public DynamicsLabeler {
     }
     host_.logger().Info(plugin_ + ": trajectory -> action model on " + std::to_string(n) + " transitions of " +
                         std::to_string(tracks.size()) + " episodes (" + (noisy ? "noised as the detector errs" : "true trajectories") +
-                        ") in " + std::to_string(static_cast<int>(seconds)) + " s" + figures);
+                        (config_.mirror_xy ? ", mirrored in x and y" : "") + ") in " +
+                        std::to_string(static_cast<int>(seconds)) + " s" + figures);
     return OkStatus();
   }
 
@@ -584,6 +596,7 @@ class PoseLabeler final : public PoseLabelerBase {
     header_ = Header{};
     header_.plugin = plugin_;
     DEMOGEN_RETURN_IF_ERROR(TrainResponse(episodes, validation, /*noisy=*/true, monitor));
+    if (!config_.detector_from.empty()) return ReuseDetector(config_.detector_from);
 
     // how many frames fit the cache: the stride grows until they do
     int64_t frames = 0;
@@ -662,6 +675,39 @@ class PoseLabeler final : public PoseLabelerBase {
       host_.logger().Info("labeler-pose: detector on the validation frames: " + header_.measured["detector_validation"].dump());
     }
     detector_ = net;
+    return OkStatus();
+  }
+
+  // the detector of another labeler-pose checkpoint, as it is (detector_from)
+  Status ReuseDetector(const std::string& path) {
+    DEMOGEN_ASSIGN_OR_RETURN(nlohmann::json j, policy_common::ReadCheckpointHeader(plugin_, path, kHeaderFile, kDetectorFile));
+    DEMOGEN_ASSIGN_OR_RETURN(Header other, Header::FromJson(j, path + "/" + kHeaderFile));
+    if (other.plugin != plugin_ || !other.has_detector) {
+      return InvalidArgumentError("labeler-pose: detector_from = " + path + " holds no labeler-pose detector (it is a " +
+                                  other.plugin + " checkpoint)");
+    }
+    try {
+      HandDetector detector(other.image_size, other.channels);
+      torch::serialize::InputArchive archive;
+      archive.load_from(path + "/" + kDetectorFile, device_);
+      detector->load(archive);
+      detector->eval();
+      detector_ = detector;
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      return DataLossError("labeler-pose: cannot read the detector of " + path + ": " + what.substr(0, what.find('\n')));
+    }
+    header_.has_detector = true;
+    header_.image_size = other.image_size;
+    header_.channels = other.channels;
+    header_.camera = other.camera;
+    header_.depth_mean = other.depth_mean;
+    header_.depth_std = other.depth_std;
+    header_.measured["detector_from"] = path;
+    for (const char* key : {"detector_steps", "detector_validation"}) {
+      if (other.measured.contains(key)) header_.measured[key] = other.measured[key];
+    }
+    host_.logger().Info("labeler-pose: the detector of " + path + " reused as it is");
     return OkStatus();
   }
 
