@@ -366,6 +366,17 @@ TEST(LabelerPoseOracleTest, LabelsTheRecordedTrajectoryAndRefusesWithoutIt) {
   std::printf("[ measured ] pose oracle agreement x %.2f y %.2f z %.2f grip %.2f\n", agree[0], agree[1], agree[2], agree[3]);
   for (int d = 0; d < 4; ++d) EXPECT_GT(agree[d], 0.6) << "dimension " << d;
 
+  // trained mirrored (the default), the model is exactly symmetric: a hand that does not move
+  // gets no x or y direction, whatever the training tasks pushed in
+  nlohmann::json still = nlohmann::json::array();
+  for (size_t t = 0; t < held_out.states.size(); ++t) still.push_back({0.05, 0.6, 0.2, 0.3});
+  auto resting = (*oracle)->Label(VideoOf(held_out), nlohmann::json{{"oracle_hand", still}}.dump());
+  ASSERT_TRUE(resting.ok()) << resting.status().ToString();
+  for (const Action& a : resting->actions) {
+    EXPECT_NEAR(a[0], 0.0, 1e-6);
+    EXPECT_NEAR(a[1], 0.0, 1e-6);
+  }
+
   auto refused = (*oracle)->Label(VideoOf(held_out), "{}");
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);

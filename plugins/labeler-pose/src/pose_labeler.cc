@@ -115,12 +115,14 @@ struct Header {
   int window = 0;
   int smooth = 0;
   int response_hidden = 0;
+  bool symmetric = false;  // trained mirrored (mirror_xy): labels average the four mirrors
   std::vector<float> feature_mean, feature_std;
   nlohmann::json measured = nlohmann::json::object();  // validation figures, for people
 
   nlohmann::ordered_json ToJson() const {
     nlohmann::ordered_json j = {{"plugin", plugin},         {"version", version},   {"window", window},
                                 {"smooth", smooth},         {"response_hidden", response_hidden},
+                                {"symmetric", symmetric},
                                 {"feature_mean", feature_mean}, {"feature_std", feature_std}, {"has_detector", has_detector}};
     if (has_detector) {
       j["image_size"] = image_size;
@@ -141,6 +143,7 @@ struct Header {
       h.window = j.at("window").get<int>();
       h.smooth = j.at("smooth").get<int>();
       h.response_hidden = j.at("response_hidden").get<int>();
+      h.symmetric = j.value("symmetric", false);
       h.feature_mean = j.at("feature_mean").get<std::vector<float>>();
       h.feature_std = j.at("feature_std").get<std::vector<float>>();
       h.has_detector = j.at("has_detector").get<bool>();
@@ -335,6 +338,7 @@ class PoseLabelerBase : public DynamicsLabeler {
     header_.window = config_.window;
     header_.smooth = config_.smooth;
     header_.response_hidden = config_.response_hidden;
+    header_.symmetric = config_.mirror_xy;
     header_.feature_mean.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + width);
     header_.feature_std.assign(std.data_ptr<float>(), std.data_ptr<float>() + width);
 
@@ -373,12 +377,7 @@ class PoseLabelerBase : public DynamicsLabeler {
       // validation episodes as they were recorded, never mirrored
       DEMOGEN_RETURN_IF_ERROR(ResponseData(val_tracks, val_actions, val_cameras, noisy, false, rng, &features, &targets));
       const int64_t m = static_cast<int64_t>(targets.size()) / kActionDim;
-      torch::NoGradGuard no_grad;
-      torch::Tensor pred =
-          net->forward(((torch::from_blob(features.data(), {m, width}, torch::kFloat) - mean) / std).to(device_))
-              .clamp(-1, 1)
-              .to(torch::kCPU)
-              .contiguous();
+      torch::Tensor pred = Forward(features, m);
       const float* p = pred.data_ptr<float>();
       std::vector<double> agree(kActionDim, 0);
       for (int64_t i = 0; i < m; ++i) {
@@ -397,6 +396,29 @@ class PoseLabelerBase : public DynamicsLabeler {
     return OkStatus();
   }
 
+  // the response model's actions for `n` rows of raw (unstandardised) features, on the CPU and
+  // clamped to [-1, 1]. A model trained mirrored is made exactly symmetric: the actions are the
+  // mean over the features as they are and mirrored in x, y and both, each mirrored back, so
+  // that a hand that does not move gets no direction whatever the few-shot tasks pushed in.
+  torch::Tensor Forward(const std::vector<float>& features, int64_t n) const {
+    torch::NoGradGuard no_grad;
+    const int64_t width = ResponseFeatureCount(header_.window);
+    const int64_t frames = width / 4;
+    torch::Tensor mean = torch::from_blob(const_cast<float*>(header_.feature_mean.data()), {width}, torch::kFloat);
+    torch::Tensor std = torch::from_blob(const_cast<float*>(header_.feature_std.data()), {width}, torch::kFloat);
+    torch::Tensor raw = torch::from_blob(const_cast<float*>(features.data()), {n, width}, torch::kFloat);
+    ResponseNet net = response_;  // the holder shares the module; forward is not const
+    if (!header_.symmetric) return net->forward(((raw - mean) / std).to(device_)).clamp(-1, 1).to(torch::kCPU).contiguous();
+    torch::Tensor sum = torch::zeros({n, kActionDim});
+    for (const auto& [sx, sy] : {std::pair{1.0f, 1.0f}, {-1.0f, 1.0f}, {1.0f, -1.0f}, {-1.0f, -1.0f}}) {
+      torch::Tensor flip = torch::ones({width});
+      for (int64_t j = 0; j < frames; ++j) flip[3 * j] = sx, flip[3 * j + 1] = sy;
+      torch::Tensor back = torch::tensor({sx, sy, 1.0f, 1.0f});
+      sum += net->forward(((raw * flip - mean) / std).to(device_)).clamp(-1, 1).to(torch::kCPU) * back;
+    }
+    return (sum / 4).contiguous();
+  }
+
   // the actions of every transition and the state of every frame of a track
   Labels ActionsOf(const HandTrack& raw) const {
     torch::NoGradGuard no_grad;
@@ -405,11 +427,7 @@ class PoseLabelerBase : public DynamicsLabeler {
     const int64_t n = static_cast<int64_t>(track.size()) - 1;
     std::vector<float> features(static_cast<size_t>(n * width));
     for (int64_t t = 0; t < n; ++t) ResponseFeatures(track, header_.window, static_cast<size_t>(t), features.data() + t * width);
-    torch::Tensor mean = torch::from_blob(const_cast<float*>(header_.feature_mean.data()), {width}, torch::kFloat);
-    torch::Tensor std = torch::from_blob(const_cast<float*>(header_.feature_std.data()), {width}, torch::kFloat);
-    torch::Tensor x = (torch::from_blob(features.data(), {n, width}, torch::kFloat) - mean) / std;
-    ResponseNet net = response_;  // the holder shares the module; forward is not const
-    torch::Tensor pred = net->forward(x.to(device_)).clamp(-1, 1).to(torch::kCPU).contiguous();
+    torch::Tensor pred = Forward(features, n);
     const float* p = pred.data_ptr<float>();
     Labels labels;
     labels.actions.reserve(static_cast<size_t>(n));
