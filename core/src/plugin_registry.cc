@@ -403,8 +403,20 @@ Expected<const PluginInfo*> PluginRegistry::Find(const std::string& kind, const 
   lines.emplace_back("Available " + kind, same_kind.empty() ? "(none)" : Join(same_kind));
   auto close = ClosestMatches(name, all, 3);
   if (!close.empty()) lines.emplace_back("Did you mean", Join(close));
-  lines.emplace_back("Fix", "add the plugin's directory to engine.plugin_paths or DEMOGEN_PLUGIN_PATH, or set " +
-                                kind + ".library to its .so");
+  // a library that holds the plugin (or is named after it) was found and refused: its fix, not
+  // advice to add a directory that was searched
+  const Rejection* found = nullptr;
+  for (const auto& r : rejections_) {
+    const std::string file = fs::path(r.library_path).filename().string();
+    if (r.plugin == name || file == "lib" + name + ".so" || file == name + ".so") found = &r;
+  }
+  if (found != nullptr) {
+    lines.emplace_back("Fix", found->library_path + " was found and refused: " +
+                                  (found->fix.empty() ? "rebuild it against this SDK" : found->fix));
+  } else {
+    lines.emplace_back("Fix", "add the plugin's directory to engine.plugin_paths or DEMOGEN_PLUGIN_PATH, or set " +
+                                  kind + ".library to its .so");
+  }
   return PluginError(StatusCode::kNotFound, kind, "no plugin named '" + name + "'", lines);
 }
 

@@ -82,6 +82,19 @@ TEST(PluginRegistryTest, RejectsAWrongKindInterfaceVersionPerPlugin) {
   EXPECT_THAT(registry.rejections()[0].reason, HasSubstr("prompt_expander interface version 99, host has " + std::to_string(demogen::PromptExpander::kApiVersion)));
 }
 
+TEST(PluginRegistryTest, APluginWhoseLibraryWasRefusedGetsThatFixNotASearchHint) {
+  PluginRegistry registry;
+  registry.SetSearchDirs({{std::string(DEMOGEN_FIXTURE_DIR), "test"}});
+  auto found = registry.Find("prompt_expander", "fixture-abi-major");  // a library named after it, refused
+  ASSERT_FALSE(found.ok());
+  EXPECT_THAT(found.status().message(), HasSubstr("libfixture-abi-major.so was found and refused: rebuild"));
+  EXPECT_THAT(found.status().message(), Not(HasSubstr("add the plugin's directory")));
+  // a plugin that is nowhere still gets the search hint
+  auto nowhere = registry.Find("prompt_expander", "fixture.nowhere");
+  ASSERT_FALSE(nowhere.ok());
+  EXPECT_THAT(nowhere.status().message(), HasSubstr("add the plugin's directory"));
+}
+
 TEST(PluginRegistryTest, AcceptsAHandWrittenDescriptorThatIsRight) {
   PluginRegistry registry;
   auto loaded = registry.LoadLibrary(Fixture("fixture-valid"));
