@@ -30,6 +30,7 @@ inline namespace v1 {
 ///   tasks); the policy must act on them, never refuse them. Training data are expert demos of
 ///   few-shot tasks and, for the paper's experiment, labelled generated demos of any task; the
 ///   host never hands a zero-shot task's expert demos to Train or to `validation`.
+class DEMOGEN_API PolicyLearner {
  public:
   static constexpr std::string_view kKind = "policy_learner";
   static constexpr uint32_t kApiVersion = 3;  // 3: Video carries its camera
