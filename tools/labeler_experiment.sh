@@ -7,20 +7,22 @@
 #
 #   tools/labeler_experiment.sh --fold fold2 --out runs/labelers-fold2 \
 #       [--labelers pose,idm,pose-oracle,oracle] [--experts 22] [--demos 20] [--episodes 20] [--first-seed 100]
-#       [--eval-seed 2000000] [--label-seconds 1800] [--train-seconds 1500]
+#       [--eval-seed 2000000] [--label-seconds 1800] [--train-steps 10000]
 #
 # Labelers: pose (labeler-pose, learned), idm (labeler-idm with the README's best settings,
 # learned), pose-oracle (labeler-pose-oracle: the true hand trajectory, an ORACLE ablation),
 # oracle (labeler-oracle: the executed actions, an ORACLE ablation). The generator records the
 # executed actions and the true hand for the ablations and for tools/label_table; no learned
 # labeler reads them. Every stage's run directory is under --out and a finished stage is not
-# run again; the last lines of each <labeler> block are eval's table.
+# run again; the last lines of each <labeler> block are eval's table. Every policy trains for
+# the same number of optimiser steps (policy-lcbc's learning rate is constant and its data order
+# seeded), so rows compare whatever else loads the machine.
 set -euo pipefail
 
 here="$(cd "$(dirname "$0")/.." && pwd)"
 demogen="$here/build/bin/demogen"
 fold="" out="" labelers="pose,idm,pose-oracle,oracle" experts_n=22 demos=20 episodes=20 first_seed=100 eval_seed=2000000
-label_seconds=1800 train_seconds=1500
+label_seconds=1800 train_steps=10000
 while [ $# -gt 0 ]; do
   case "$1" in
     --fold) fold="$2" ;;
@@ -32,7 +34,7 @@ while [ $# -gt 0 ]; do
     --first-seed) first_seed="$2" ;;
     --eval-seed) eval_seed="$2" ;;
     --label-seconds) label_seconds="$2" ;;
-    --train-seconds) train_seconds="$2" ;;
+    --train-steps) train_steps="$2" ;;
     *) echo "labeler_experiment.sh: unknown option $1 (see the comment at the top of $0)" >&2; exit 2 ;;
   esac
   shift 2
@@ -107,8 +109,8 @@ for labeler in "${chosen[@]}"; do
   done
   list=$(IFS=,; echo "${datasets[*]}")
   policy="$out/lcbc-$labeler"
-  [ -f "$policy/train.json" ] || "$demogen" train --policy policy-lcbc --datasets "$list" --time-limit "$train_seconds" \
-    --set policy_learner.config.patience=4 --out "$policy" > "$policy.log" 2>&1
+  [ -f "$policy/train.json" ] || "$demogen" train --policy policy-lcbc --datasets "$list" --time-limit 3600 \
+    --set policy_learner.config.max_steps="$train_steps" --set policy_learner.config.patience=4 --out "$policy" > "$policy.log" 2>&1
   [ -f "$policy-eval/results.json" ] || "$demogen" eval --policy policy-lcbc --checkpoint "$policy/checkpoint" \
     --tasks "$fold" --episodes "$episodes" --videos 1 --set eval.first_seed="$eval_seed" --set eval.images=true \
     --set eval.width=$size --set eval.height=$size --out "$policy-eval" > "$policy-eval.log" 2>&1
