@@ -207,22 +207,12 @@ Status RunEvalJob(JobContext& context) {
 
   // the policy, built as it was trained (the train run's config beside the checkpoint), loaded
   const PluginInfo& plugin = *context.config().plugins.at(std::string(PolicyLearner::kKind)).info;
-  Config policy_config = context.config().plugins.at(std::string(PolicyLearner::kKind)).config;
-  std::string config_source = "this run's [policy_learner.config]";
-  if (*section.GetBool("config_from_checkpoint")) {
-    auto trained = ReadTrainedPlugin(s.checkpoint, PolicyLearner::kKind);
-    if (trained.ok()) {
-      if (trained->plugin != plugin.name) {
-        return InvalidArgumentError("eval.checkpoint: " + s.checkpoint + " was trained by " + trained->plugin + " (" +
-                                    trained->resolved_config.string() + "), not " + plugin.name + ". Fix: --policy " +
-                                    trained->plugin + ", or give a checkpoint of " + plugin.name);
-      }
-      policy_config = trained->config;
-      config_source = trained->resolved_config.string();
-    } else if (trained.status().code() != StatusCode::kNotFound) {
-      return trained.status().WithPrefix("eval.checkpoint");
-    }
-  }
+  DEMOGEN_ASSIGN_OR_RETURN(CheckpointConfig built,
+                           ConfigForCheckpoint("eval", s.checkpoint, PolicyLearner::kKind, plugin.name, "--policy",
+                                               context.config().plugins.at(std::string(PolicyLearner::kKind)).config,
+                                               *section.GetBool("config_from_checkpoint")));
+  const Config& policy_config = built.config;
+  const std::string& config_source = built.source;
   HostLog().Info("eval: " + plugin.name + " configured from " + config_source);
   auto host = std::make_shared<PluginHost>("plugin." + plugin.name, context.run_dir().path(), "");
   DEMOGEN_ASSIGN_OR_RETURN(auto policy, CreatePlugin<PolicyLearner>(context.registry(), plugin, policy_config, host));

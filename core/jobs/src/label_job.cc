@@ -157,22 +157,12 @@ Status RunLabelJob(JobContext& context) {
   const fs::path records = records_setting.empty() ? frames_path.parent_path() / "records" : fs::path(records_setting);
 
   // the labeler, built as it was trained (the train run's config beside the checkpoint)
-  Config labeler_config = config.plugins.at(std::string(DynamicsLabeler::kKind)).config;
-  std::string config_source = "this run's [dynamics_labeler.config]";
-  if (*section.GetBool("config_from_checkpoint")) {
-    auto trained = ReadTrainedPlugin(checkpoint, DynamicsLabeler::kKind);
-    if (trained.ok()) {
-      if (trained->plugin != plugin.name) {
-        return InvalidArgumentError("label.checkpoint: " + checkpoint + " was trained by " + trained->plugin + " (" +
-                                    trained->resolved_config.string() + "), not " + plugin.name +
-                                    ". Fix: --labeler " + trained->plugin + ", or give a checkpoint of " + plugin.name);
-      }
-      labeler_config = trained->config;
-      config_source = trained->resolved_config.string();
-    } else if (trained.status().code() != StatusCode::kNotFound) {
-      return trained.status().WithPrefix("label.checkpoint");
-    }
-  }
+  DEMOGEN_ASSIGN_OR_RETURN(CheckpointConfig built,
+                           ConfigForCheckpoint("label", checkpoint, DynamicsLabeler::kKind, plugin.name, "--labeler",
+                                               config.plugins.at(std::string(DynamicsLabeler::kKind)).config,
+                                               *section.GetBool("config_from_checkpoint")));
+  const Config& labeler_config = built.config;
+  const std::string& config_source = built.source;
   HostLog().Info("label: " + plugin.name + " configured from " + config_source);
   auto host = std::make_shared<PluginHost>("plugin." + plugin.name, context.run_dir().path(), "");
   DEMOGEN_ASSIGN_OR_RETURN(auto labeler, CreatePlugin<DynamicsLabeler>(context.registry(), plugin, labeler_config, host));

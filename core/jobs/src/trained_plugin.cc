@@ -38,4 +38,24 @@ Expected<TrainedPlugin> ReadTrainedPlugin(const std::filesystem::path& checkpoin
   return out;
 }
 
+Expected<CheckpointConfig> ConfigForCheckpoint(const std::string& job, const std::string& checkpoint,
+                                               std::string_view kind, const std::string& plugin,
+                                               const std::string& flag, Config run_config, bool from_checkpoint) {
+  CheckpointConfig out{std::move(run_config), "this run's [" + std::string(kind) + ".config]"};
+  if (!from_checkpoint) return out;
+  auto trained = ReadTrainedPlugin(checkpoint, kind);
+  if (trained.ok()) {
+    if (trained->plugin != plugin) {
+      return InvalidArgumentError(job + ".checkpoint: " + checkpoint + " was trained by " + trained->plugin + " (" +
+                                  trained->resolved_config.string() + "), not " + plugin + ". Fix: " + flag + " " +
+                                  trained->plugin + ", or give a checkpoint of " + plugin);
+    }
+    out.config = std::move(trained->config);
+    out.source = trained->resolved_config.string();
+  } else if (trained.status().code() != StatusCode::kNotFound) {
+    return trained.status().WithPrefix(job + ".checkpoint");
+  }
+  return out;
+}
+
 }  // namespace demogen::core

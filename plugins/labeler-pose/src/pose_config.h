@@ -96,7 +96,8 @@ struct PoseConfig {
     a->Visit(DEMOGEN_NVP(mirror_xy),
              "train the trajectory -> action model on every episode also mirrored in x, in y and in both (positions "
              "and actions negated together; the free hand's response is symmetric in them, unlike z under gravity), "
-             "so that a hand that does not move carries no direction the few-shot tasks happened to push in");
+             "so that a hand that does not move carries no direction the few-shot tasks happened to push in; labels "
+             "are then the mean over the four mirrors, exactly symmetric");
     a->Visit(DEMOGEN_NVP(detector_from),
              "a labeler-pose checkpoint folder whose detector is reused as it is: Train then fits only the trajectory "
              "-> action model (an ablation of its settings without training the detector again); empty = train both");

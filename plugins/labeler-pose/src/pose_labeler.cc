@@ -208,14 +208,7 @@ class PoseLabelerBase : public DynamicsLabeler {
       archive.load_from(path + "/" + kResponseFile, device_);
       response->load(archive);
       response->eval();
-      HandDetector detector{nullptr};
-      if (h.has_detector) {
-        detector = HandDetector(h.image_size, h.channels);
-        torch::serialize::InputArchive d;
-        d.load_from(path + "/" + kDetectorFile, device_);
-        detector->load(d);
-        detector->eval();
-      }
+      HandDetector detector = h.has_detector ? ReadDetector(path, h) : HandDetector{nullptr};
       response_ = response;
       detector_ = detector;
     } catch (const std::exception& e) {
@@ -417,6 +410,16 @@ class PoseLabelerBase : public DynamicsLabeler {
       sum += net->forward(((raw * flip - mean) / std).to(device_)).clamp(-1, 1).to(torch::kCPU) * back;
     }
     return (sum / 4).contiguous();
+  }
+
+  // the detector a checkpoint folder holds, of the shape its header names (throws what torch throws)
+  HandDetector ReadDetector(const std::string& path, const Header& h) const {
+    HandDetector detector(h.image_size, h.channels);
+    torch::serialize::InputArchive archive;
+    archive.load_from(path + "/" + kDetectorFile, device_);
+    detector->load(archive);
+    detector->eval();
+    return detector;
   }
 
   // the actions of every transition and the state of every frame of a track
@@ -705,12 +708,7 @@ class PoseLabeler final : public PoseLabelerBase {
                                   other.plugin + " checkpoint)");
     }
     try {
-      HandDetector detector(other.image_size, other.channels);
-      torch::serialize::InputArchive archive;
-      archive.load_from(path + "/" + kDetectorFile, device_);
-      detector->load(archive);
-      detector->eval();
-      detector_ = detector;
+      detector_ = ReadDetector(path, other);
     } catch (const std::exception& e) {
       std::string what = e.what();
       return DataLossError("labeler-pose: cannot read the detector of " + path + ": " + what.substr(0, what.find('\n')));

@@ -28,4 +28,18 @@ struct TrainedPlugin {
 /// file) when it has no such table with a plugin.
 Expected<TrainedPlugin> ReadTrainedPlugin(const std::filesystem::path& checkpoint, std::string_view kind);
 
+/// The config to build `plugin` with before it loads `checkpoint`, and where it came from.
+struct CheckpointConfig {
+  Config config;
+  std::string source;  // the train run's config.resolved.toml, or "this run's [<kind>.config]"
+};
+
+/// With `from_checkpoint`, the config of the train run that saved `checkpoint` (ReadTrainedPlugin)
+/// when there is one, else `run_config`. InvalidArgument, prefixed "<job>.checkpoint", when the
+/// checkpoint was trained by another plugin (the fix names `flag`, e.g. "--policy"), or when
+/// its train run's config cannot be read.
+Expected<CheckpointConfig> ConfigForCheckpoint(const std::string& job, const std::string& checkpoint,
+                                               std::string_view kind, const std::string& plugin,
+                                               const std::string& flag, Config run_config, bool from_checkpoint);
+
 }  // namespace demogen::core
