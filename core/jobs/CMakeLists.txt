@@ -4,6 +4,7 @@ add_library(demogen_jobs SHARED
   src/camera_settings.cc
   src/collect_job.cc
   src/eval_job.cc
+  src/experiment_job.cc
   src/experts_job.cc
   src/generate_job.cc
   src/label_job.cc

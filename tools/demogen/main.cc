@@ -414,6 +414,19 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "Run directory to use instead of runs/<name>-<time>");
   run->callback([&] { result = Run(config_file, sets, out_dir); });
 
+  // the paper's experiment: `demogen run FILE` with run.job = "experiment"
+  auto* experiment = app.add_subcommand(
+      "experiment", "Run the paper's experiment a config describes (configs/experiments/paper.toml): every split's "
+                    "stages, cached under <runs_dir>/stages, and its tables");
+  experiment->add_option("file", config_file, "Experiment config (TOML)")->required();
+  experiment->add_option("--set", sets, "Override a value: dotted.key=value (repeatable)");
+  experiment->add_option("--out", out_dir, "Run directory to use instead of runs/<name>-<time>");
+  experiment->callback([&] {
+    std::vector<std::string> all = {"run.job=\"experiment\""};
+    all.insert(all.end(), sets.begin(), sets.end());
+    result = Run(config_file, all, out_dir);
+  });
+
   // one verb per job, each a shortcut for a config
   std::vector<std::unique_ptr<VerbState>> verb_states;
   AddJobVerbs(app, &verb_states, &result);

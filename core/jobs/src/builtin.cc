@@ -6,6 +6,7 @@
 #include "demogen/core/job.h"
 #include "collect_job.h"
 #include "eval_job.h"
+#include "experiment_job.h"
 #include "experts_job.h"
 #include "generate_job.h"
 #include "label_job.h"
@@ -22,6 +23,7 @@ void RegisterBuiltinJobs() {
     RegisterJob(TrainJob(), TrainSchema());
     RegisterJob(EvalJob(), EvalSchema());
     RegisterJob(LabelJob(), LabelSchema());
+    RegisterJob(ExperimentJob(), ExperimentSchema());
   });
 }
 

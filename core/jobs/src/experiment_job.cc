@@ -1,0 +1,721 @@
+// The experiment job: the paper's experiment in one run. For each split (a few-shot task set
+// and the zero-shot set evaluated against it):
+//   1. collect   the few-shot tasks' scripted experts (frames included)
+//   2. train     the configured dynamics labeler on those experts only
+//   3. generate  demos of every zero-shot task from its sentence, the planner shown the
+//                few-shot tasks' examples only
+//   4. label     each zero-shot task's generated frames with the trained labeler
+//   5. train     the configured policy (a) on the few-shot experts only (the paper's baseline,
+//                experiment.baseline) and (b) on the experts plus the labelled generated demos
+//   6. eval      each policy on the zero-shot tasks (and on the few-shot tasks)
+// Every stage is the engine's own job (`demogen run` of a stage config, in a child process),
+// so a stage is exactly what its verb does by hand.
+//
+// The stage cache: a stage's config (its job's table and only the plugin sections that job
+// uses, with its inputs' folders) is hashed; the stage runs in <cache_dir>/<stage>-<hash>/ and
+// is complete only when stage.json is written there (atomically, after the job succeeded).
+// An unchanged stage is taken from the cache; a folder without stage.json (a killed or failed
+// run) is emptied and run again. The inputs' folders carry their own hashes, so changing one
+// plugin's config re-runs that stage and what is downstream of it, nothing else. Stages take
+// a lock (<stage>-<hash>.lock) so two experiments sharing a cache never run one stage twice.
+//
+// What it writes into the run directory:
+//   stages.json   every stage: what it is, its job, folder, hash, cached or run, wall seconds
+//   results.json  per split: the groups accomplished and per-task rates (Wilson 95%) of each
+//                 policy on the few-shot and zero-shot tasks, the generated demos' counts,
+//                 the provenance (labeler, planner, generator, policy, simulator; oracle or not)
+//   results.md    the same as tables (the paper's Table 4 and per-task rates)
+#include "experiment_job.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "demogen/core/config_file.h"
+#include "demogen/core/logging.h"
+#include "demogen/core/paths.h"
+#include "demogen/core/text.h"
+#include "demogen/dynamics_labeler.h"
+#include "demogen/plugin_abi.h"
+#include "demogen/policy_learner.h"
+#include "experts_job.h"
+
+namespace demogen::core {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+constexpr const char* kSchema = R"schema(
+[few_shot]
+type = "string[]"
+doc = "one entry per split: the few-shot tasks whose experts are collected (task or set names, comma-separated within an entry: \"fold2\", \"drawer-open,door-open\")"
+default = ["fold2", "fold1"]
+
+[zero_shot]
+type = "string[]"
+doc = "one entry per split, paired with few_shot: the tasks planned, generated and evaluated zero-shot (no expert of them is collected)"
+default = ["fold1", "fold2"]
+
+[experts]
+type = "int"
+doc = "expert demos collected per few-shot task (train holds train.validation_episodes of them out for validation)"
+default = 22
+min = 1
+
+[demos]
+type = "int"
+doc = "demos generated per zero-shot task"
+default = 20
+min = 1
+
+[generate_first_seed]
+type = "int"
+doc = "seed of generated demo 0 (demo i uses it + i)"
+default = 100
+min = 0
+
+[eval_episodes]
+type = "int"
+doc = "seeded evaluation episodes per task"
+default = 50
+min = 1
+
+[eval_first_seed]
+type = "int"
+doc = "seed of evaluation episode 0 (episode i uses it + i)"
+default = 2000000
+min = 0
+
+[width]
+type = "int"
+doc = "frame width of the expert demos, the generated videos and the evaluation renders"
+default = 128
+min = 16
+max = 1024
+
+[height]
+type = "int"
+doc = "frame height of the expert demos, the generated videos and the evaluation renders"
+default = 128
+min = 16
+max = 1024
+
+[labeler_time_limit_s]
+type = "float"
+doc = "train.time_limit_s of the labeler's training (0: the labeler's own step budget only)"
+default = 1800.0
+min = 0.0
+
+[policy_time_limit_s]
+type = "float"
+doc = "train.time_limit_s of each policy's training (0: the policy's own step budget only); a step budget (e.g. policy_learner.config.max_steps) compares rows whatever loads the machine"
+default = 3600.0
+min = 0.0
+
+[baseline]
+type = "bool"
+doc = "also train and evaluate the paper's baseline: the policy on the few-shot experts only"
+default = true
+
+[evaluate_few_shot]
+type = "bool"
+doc = "evaluate each policy on the few-shot tasks too (else on the zero-shot tasks only)"
+default = true
+
+[record_oracle_actions]
+type = "bool"
+doc = "the generator records the executed actions and the true hand (video_generator.config.record_oracle_actions) for measuring labels (tools/label_table); no learned labeler reads them. Forced on for an ORACLE labeler, which needs them"
+default = false
+
+[cache_dir]
+type = "string"
+doc = "folder of the stage cache (relative to the working directory); empty: <engine.runs_dir>/stages"
+default = ""
+)schema";
+
+// what a policy was trained on
+constexpr const char* kExpertOnly = "expert_only";
+constexpr const char* kGenerated = "expert_generated";
+
+struct Stage {
+  std::string label;  // for people: "fold1 · label drawer-close"
+  std::string job;    // the engine job it runs
+  toml::table doc;    // its run config
+  std::string key;    // SHA-256 of what it depends on
+  fs::path dir;       // where it runs (in the cache)
+  bool cached = false;
+  double wall_s = 0;
+};
+
+// `value` at the dotted `path` of `table`, creating tables on the way
+template <typename T>
+void SetPath(toml::table* table, const std::string& path, T value) {
+  std::stringstream parts(path);
+  std::vector<std::string> keys;
+  for (std::string k; std::getline(parts, k, '.');) keys.push_back(k);
+  toml::table* t = table;
+  for (size_t i = 0; i + 1 < keys.size(); ++i) {
+    if (!t->get_as<toml::table>(keys[i])) t->insert_or_assign(keys[i], toml::table{});
+    t = t->get_as<toml::table>(keys[i]);
+  }
+  t->insert_or_assign(keys.back(), std::move(value));
+}
+
+toml::array StringArray(const std::vector<std::string>& items) {
+  toml::array a;
+  for (const auto& s : items) a.push_back(s);
+  return a;
+}
+
+std::vector<std::string> SplitComma(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream items(text);
+  for (std::string item; std::getline(items, item, ',');) {
+    size_t b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+// the run config of one stage: the experiment's [engine], a [run] naming `job`, only the
+// plugin sections in `kinds`, and the experiment file's table of `job` (if any) as its base
+Stage BaseStage(const RunConfig& experiment, const std::string& job, const std::vector<std::string>& kinds) {
+  const toml::table& root = experiment.doc.table;
+  Stage stage;
+  stage.job = job;
+  stage.doc.insert_or_assign("name", job);
+  toml::table engine = *root.get_as<toml::table>("engine");
+  engine.insert_or_assign("plugin_paths", StringArray(experiment.plugin_paths));
+  stage.doc.insert_or_assign("engine", std::move(engine));
+  stage.doc.insert_or_assign("run", toml::table{{"job", job}});
+  for (const auto& kind : kinds) {
+    if (const auto* section = root.get_as<toml::table>(kind)) stage.doc.insert_or_assign(kind, *section);
+  }
+  if (const auto* section = root.get_as<toml::table>(job)) stage.doc.insert_or_assign(job, *section);
+  return stage;
+}
+
+// the hash of what a stage's result depends on: its config (not how it logs or where the
+// engine keeps runs) and the versions of the plugins it loads
+void Seal(const RunConfig& experiment, const fs::path& cache, const std::string& slug, Stage* stage) {
+  toml::table keyed = stage->doc;
+  if (auto* engine = keyed.get_as<toml::table>("engine")) {
+    engine->erase("log_level");
+    engine->erase("runs_dir");
+  }
+  std::string text = CanonicalToml(keyed);
+  for (const auto& [kind, plugin] : experiment.plugins) {
+    if (keyed.contains(kind)) text += "\n# " + kind + " " + plugin.info->name + " " + plugin.info->version;
+  }
+  stage->key = Sha256Hex(text);
+  stage->dir = cache / (slug + "-" + stage->key.substr(0, 16));
+}
+
+// runs `args` in a child process that dies with this one; its stdout goes to `stdout_path`
+// (its stderr, where progress goes, stays on the terminal). The exit status, or -signal.
+Expected<int> RunChild(const std::vector<std::string>& args, const fs::path& stdout_path) {
+  std::vector<std::string> storage = args;
+  std::vector<char*> argv;
+  for (auto& a : storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::string out = stdout_path.string();
+  const pid_t parent = ::getpid();
+  std::fflush(nullptr);
+  pid_t pid = ::fork();
+  if (pid < 0) return UnavailableError("cannot start '" + args[0] + "': fork failed");
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);
+    int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::close(fd);
+    }
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return UnavailableError("waiting for '" + args[0] + "' failed");
+  }
+  if (WIFSIGNALED(status)) return -WTERMSIG(status);
+  return WEXITSTATUS(status);
+}
+
+// "4.2 s", "12m05s"
+std::string FormatSeconds(double seconds) {
+  char buf[32];
+  if (seconds < 60) {
+    std::snprintf(buf, sizeof buf, "%.1f s", seconds);
+  } else {
+    const long s = static_cast<long>(seconds + 0.5);
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
+  }
+  return buf;
+}
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// the last `n` lines of a file
+std::string Tail(const fs::path& path, size_t n) {
+  std::vector<std::string> lines;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(line);
+    if (lines.size() > n) lines.erase(lines.begin());
+  }
+  return Join(lines, "\n");
+}
+
+// an exclusive lock on `path` held while the object lives
+class FileLock {
+ public:
+  explicit FileLock(const fs::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT, 0644)) {
+    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  }
+  ~FileLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+
+ private:
+  int fd_;
+};
+
+// runs a stage unless the cache holds it complete
+Status RunStage(Stage* stage, size_t index, size_t count) {
+  const std::string prefix = "experiment [" + std::to_string(index) + "/" + std::to_string(count) + "] " + stage->label;
+  std::error_code ec;
+  fs::create_directories(stage->dir.parent_path(), ec);
+  if (ec) return UnavailableError("cannot create the stage cache '" + stage->dir.parent_path().string() + "': " + ec.message());
+  FileLock lock(stage->dir.string() + ".lock");
+  const fs::path marker = stage->dir / "stage.json";
+  if (fs::exists(marker)) {
+    auto done = nlohmann::json::parse(ReadText(marker), nullptr, false);
+    if (!done.is_discarded() && done.value("key", "") == stage->key) {
+      stage->cached = true;
+      stage->wall_s = done.value("wall_s", 0.0);
+      HostLog().Info(prefix + ": cached (" + stage->dir.string() + ")");
+      return OkStatus();
+    }
+  }
+  // a folder without its marker is what a killed or failed run left: nothing in it is kept
+  if (fs::exists(stage->dir)) fs::remove_all(stage->dir, ec);
+  fs::create_directories(stage->dir, ec);
+  if (ec) return UnavailableError("cannot create '" + stage->dir.string() + "': " + ec.message());
+  const fs::path config = stage->dir / "stage.toml";
+  DEMOGEN_RETURN_IF_ERROR(WriteFileAtomic(config.string(), CanonicalToml(stage->doc)));
+  const char* override_exe = std::getenv("DEMOGEN_EXECUTABLE");
+  const std::string demogen = override_exe && *override_exe ? override_exe : (fs::path(ExecutableDir()) / "demogen").string();
+  if (!fs::exists(demogen)) {
+    return FailedPreconditionError("the experiment runs each stage with '" + demogen +
+                                   "', which does not exist; build the target demogen (or set DEMOGEN_EXECUTABLE)");
+  }
+  HostLog().Info(prefix + ": running in " + stage->dir.string());
+  FlushLogs();
+  const auto start = std::chrono::steady_clock::now();
+  DEMOGEN_ASSIGN_OR_RETURN(int code, RunChild({demogen, "run", config.string(), "--out", stage->dir.string()},
+                                              stage->dir / "stdout.txt"));
+  stage->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (code != 0) {
+    std::string why = code < 0 ? "was killed by signal " + std::to_string(-code) : "exited with status " + std::to_string(code);
+    return InternalError("stage '" + stage->label + "' (demogen run " + config.string() + ") " + why +
+                         "; its log is " + (stage->dir / "run.log").string() + ", which ends:\n" +
+                         Tail(stage->dir / "run.log", 8));
+  }
+  ordered_json done = {{"label", stage->label}, {"job", stage->job}, {"key", stage->key}, {"wall_s", stage->wall_s}};
+  DEMOGEN_RETURN_IF_ERROR(WriteFileAtomic(marker.string(), done.dump(2) + "\n"));
+  HostLog().Info(prefix + ": done in " + FormatSeconds(stage->wall_s));
+  return OkStatus();
+}
+
+Expected<nlohmann::json> ReadJson(const fs::path& path) {
+  auto parsed = nlohmann::json::parse(ReadText(path), nullptr, false);
+  if (parsed.is_discarded()) return DataLossError("'" + path.string() + "' is not readable JSON");
+  return parsed;
+}
+
+// one policy's evaluation on one task set, as the report keeps it
+ordered_json EvalSummary(const nlohmann::json& results, const fs::path& dir) {
+  ordered_json out = {{"run", dir.string()}};
+  const auto& total = results.at("total");
+  out["episodes"] = total.at("episodes");
+  out["successes"] = total.at("successes");
+  out["groups_accomplished"] = total.at("groups_accomplished");
+  out["groups"] = total.at("groups");
+  ordered_json groups = ordered_json::object();
+  for (const auto& [name, g] : results.at("groups").items()) {
+    groups[name] = {{"tasks", g.at("tasks")},
+                    {"successes", g.at("successes")},
+                    {"episodes", g.at("episodes")},
+                    {"rate", g.at("rate")},
+                    {"accomplished", g.at("accomplished")}};
+  }
+  out["group_results"] = groups;
+  ordered_json tasks = ordered_json::object();
+  for (const auto& [name, t] : results.at("tasks").items()) {
+    tasks[name] = {{"group", t.at("group")},           {"successes", t.at("successes")},
+                   {"episodes", t.at("episodes")},     {"rate", t.at("rate")},
+                   {"wilson95", t.at("wilson95")},     {"accomplished", t.at("accomplished")}};
+  }
+  out["tasks"] = tasks;
+  return out;
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string Cell(const ordered_json* eval, const std::string& group) {
+  if (eval == nullptr) return "–";
+  const auto& groups = (*eval)["group_results"];
+  if (!groups.contains(group)) return "–";
+  const auto& g = groups[group];
+  return std::string(g["accomplished"].get<bool>() ? "✓" : "✗") + " " + Fixed(g["rate"].get<double>(), 2);
+}
+
+std::string Count(const ordered_json* eval) {
+  if (eval == nullptr) return "–";
+  return std::to_string((*eval)["groups_accomplished"].get<int>()) + "/" + std::to_string((*eval)["groups"].get<int>()) +
+         " (" + std::to_string((*eval)["successes"].get<int>()) + "/" + std::to_string((*eval)["episodes"].get<int>()) + ")";
+}
+
+std::string TaskCell(const ordered_json* eval, const std::string& task) {
+  if (eval == nullptr || !(*eval)["tasks"].contains(task)) return "– | –";
+  const auto& t = (*eval)["tasks"][task];
+  return std::to_string(t["successes"].get<int>()) + "/" + std::to_string(t["episodes"].get<int>()) + " | [" +
+         Fixed(t["wilson95"][0].get<double>(), 2) + ", " + Fixed(t["wilson95"][1].get<double>(), 2) + "]";
+}
+
+const ordered_json* Find(const ordered_json& split, const std::string& policy, const std::string& set) {
+  if (!split["policies"].contains(policy) || !split["policies"][policy].contains(set)) return nullptr;
+  return &split["policies"][policy][set];
+}
+
+std::string ReportMarkdown(const ordered_json& results) {
+  std::ostringstream md;
+  const auto& p = results["provenance"];
+  md << "# " << results["name"].get<std::string>() << ": the paper's experiment\n\n";
+  md << "Provenance: " << p["line"].get<std::string>() << "\n\n";
+  for (const auto& split : results["splits"]) {
+    const std::string zero = split["zero_shot"].get<std::string>(), few = split["few_shot"].get<std::string>();
+    md << "## Zero-shot " << zero << " (few-shot: " << few << ")\n\n";
+    md << "Groups accomplished (success rate >= " << Fixed(results["threshold"].get<double>(), 2)
+       << "); the paper's Table 4. Expert only: the policy trained on the few-shot experts only (the "
+          "paper's baseline); expert + generated: on those plus the labelled generated demos of the zero-shot tasks.\n\n";
+    md << "| group | zero-shot: expert only | zero-shot: expert + generated | few-shot: expert only | few-shot: expert + generated |\n";
+    md << "|---|---|---|---|---|\n";
+    std::set<std::string> group_names;
+    std::vector<std::string> order;
+    for (const char* set : {"zero_shot", "few_shot"}) {
+      for (const char* policy : {kExpertOnly, kGenerated}) {
+        if (const auto* e = Find(split, policy, set)) {
+          for (const auto& [g, unused] : (*e)["group_results"].items()) {
+            if (group_names.insert(g).second) order.push_back(g);
+          }
+        }
+      }
+    }
+    for (const auto& g : order) {
+      md << "| " << g << " | " << Cell(Find(split, kExpertOnly, "zero_shot"), g) << " | "
+         << Cell(Find(split, kGenerated, "zero_shot"), g) << " | " << Cell(Find(split, kExpertOnly, "few_shot"), g)
+         << " | " << Cell(Find(split, kGenerated, "few_shot"), g) << " |\n";
+    }
+    md << "| **groups (episodes)** | " << Count(Find(split, kExpertOnly, "zero_shot")) << " | "
+       << Count(Find(split, kGenerated, "zero_shot")) << " | " << Count(Find(split, kExpertOnly, "few_shot")) << " | "
+       << Count(Find(split, kGenerated, "few_shot")) << " |\n\n";
+    md << "Per task: successes and Wilson 95% interval.\n\n";
+    md << "| task | set | generated demos accomplished | expert only | 95% | expert + generated | 95% |\n";
+    md << "|---|---|---|---|---|---|---|\n";
+    for (const char* set : {"zero_shot", "few_shot"}) {
+      for (const auto& task : split[std::string(set) + "_tasks"]) {
+        const std::string name = task.get<std::string>();
+        std::string generated = "–";
+        if (split["generated"].contains(name)) {
+          const auto& g = split["generated"][name];
+          generated = std::to_string(g["accomplished"].get<int>()) + "/" + std::to_string(g["demos"].get<int>());
+        }
+        md << "| " << name << " | " << (std::string(set) == "zero_shot" ? "zero-shot" : "few-shot") << " | " << generated
+           << " | " << TaskCell(Find(split, kExpertOnly, set), name) << " | " << TaskCell(Find(split, kGenerated, set), name)
+           << " |\n";
+      }
+    }
+    md << "\n";
+  }
+  md << "Generated demos accomplished: the generator's own rollout judged by the task's success test; reported "
+        "only (every generated demo is labelled and trained on).\n\n";
+  md << "## Stages\n\n| stage | job | cached | wall |\n|---|---|---|---|\n";
+  for (const auto& s : results["stages"]) {
+    md << "| " << s["label"].get<std::string>() << " | " << s["job"].get<std::string>() << " | "
+       << (s["cached"].get<bool>() ? "yes" : "no") << " | " << FormatSeconds(s["wall_s"].get<double>()) << " |\n";
+  }
+  md << "\nWall time: " << FormatSeconds(results["wall_s"].get<double>()) << " (stages run now: "
+     << FormatSeconds(results["stages_run_wall_s"].get<double>()) << ")\n";
+  return md.str();
+}
+
+std::string PluginLine(const RunConfig& config, const std::string& kind) {
+  const auto& p = config.plugins.at(kind);
+  return p.info->name + " " + p.info->version;
+}
+
+Status RunExperimentJob(JobContext& context) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const RunConfig& config = context.config();
+  DEMOGEN_ASSIGN_OR_RETURN(Config section, config.Section("experiment"));
+  DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskSuite suite, LoadSuite(Config{}));
+  const auto few_entries = *section.GetStringArray("few_shot");
+  const auto zero_entries = *section.GetStringArray("zero_shot");
+  if (few_entries.empty() || few_entries.size() != zero_entries.size()) {
+    return InvalidArgumentError("experiment.few_shot and experiment.zero_shot pair up one entry per split; got " +
+                                std::to_string(few_entries.size()) + " and " + std::to_string(zero_entries.size()) +
+                                " entries. Fix: e.g. few_shot = [\"fold2\", \"fold1\"], zero_shot = [\"fold1\", \"fold2\"]");
+  }
+  const int experts = static_cast<int>(*section.GetInt("experts"));
+  const int demos = static_cast<int>(*section.GetInt("demos"));
+  const int64_t generate_first_seed = *section.GetInt("generate_first_seed");
+  const int eval_episodes = static_cast<int>(*section.GetInt("eval_episodes"));
+  const int64_t eval_first_seed = *section.GetInt("eval_first_seed");
+  const int64_t width = *section.GetInt("width"), height = *section.GetInt("height");
+  const bool baseline = *section.GetBool("baseline");
+  const bool evaluate_few_shot = *section.GetBool("evaluate_few_shot");
+  const std::string labeler = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
+  const bool oracle = (config.plugins.at(std::string(DynamicsLabeler::kKind)).info->flags & DEMOGEN_PLUGIN_FLAG_ORACLE) != 0;
+  const bool record_oracle = oracle || *section.GetBool("record_oracle_actions");
+  std::string cache_text = *section.GetString("cache_dir");
+  const fs::path cache = fs::absolute(cache_text.empty() ? fs::path(config.runs_dir) / "stages" : fs::path(cache_text))
+                             .lexically_normal();
+  const std::vector<std::string> generate_kinds = {"simulator", "prompt_expander", "video_generator"};
+
+  struct Split {
+    std::string few_label, zero_label;
+    std::vector<std::string> few, zero;
+    std::map<std::string, size_t> generate;  // task -> stage index
+    std::map<std::string, std::map<std::string, size_t>> evals;  // policy -> set -> stage index
+  };
+  std::vector<Split> splits;
+  std::vector<Stage> stages;
+  auto add = [&](Stage stage, const std::string& slug) {
+    Seal(config, cache, slug, &stage);
+    stages.push_back(std::move(stage));
+    return stages.size() - 1;
+  };
+  auto names_of = [&](const std::string& entry) -> Expected<std::vector<std::string>> {
+    DEMOGEN_ASSIGN_OR_RETURN(auto selected, SelectTasks(suite, SplitComma(entry)));
+    std::vector<std::string> names;
+    for (const auto* t : selected) names.push_back(t->info.name);
+    return names;
+  };
+
+  for (size_t i = 0; i < few_entries.size(); ++i) {
+    Split split;
+    split.few_label = few_entries[i];
+    split.zero_label = zero_entries[i];
+    auto few = names_of(few_entries[i]);
+    if (!few.ok()) return few.status().WithPrefix("experiment.few_shot[" + std::to_string(i) + "]");
+    auto zero = names_of(zero_entries[i]);
+    if (!zero.ok()) return zero.status().WithPrefix("experiment.zero_shot[" + std::to_string(i) + "]");
+    split.few = *few;
+    split.zero = *zero;
+    for (const auto& t : split.zero) {
+      if (std::find(split.few.begin(), split.few.end(), t) != split.few.end()) {
+        return InvalidArgumentError("experiment: task '" + t + "' is in both few_shot[" + std::to_string(i) +
+                                    "] and zero_shot[" + std::to_string(i) +
+                                    "]; a zero-shot task's experts must not be collected. Fix: list it in one of them");
+      }
+    }
+    const std::string tag = split.zero_label;
+
+    Stage collect = BaseStage(config, "collect", {"simulator"});
+    collect.label = tag + " · collect the few-shot experts (" + split.few_label + ")";
+    SetPath(&collect.doc, "collect.tasks", StringArray(split.few));
+    SetPath(&collect.doc, "collect.episodes", int64_t{experts});
+    SetPath(&collect.doc, "collect.width", width);
+    SetPath(&collect.doc, "collect.height", height);
+    SetPath(&collect.doc, "collect.videos", false);
+    const fs::path experts_dir = stages[add(std::move(collect), "collect")].dir / "datasets";
+
+    Stage train_labeler = BaseStage(config, "train", {std::string(DynamicsLabeler::kKind)});
+    train_labeler.label = tag + " · train " + labeler + " on the few-shot experts";
+    SetPath(&train_labeler.doc, "train.datasets", StringArray({experts_dir.string()}));
+    SetPath(&train_labeler.doc, "train.tasks", StringArray(split.few));
+    SetPath(&train_labeler.doc, "train.zero_shot_tasks", StringArray(split.zero));
+    SetPath(&train_labeler.doc, "train.time_limit_s", *section.GetDouble("labeler_time_limit_s"));
+    const fs::path labeler_checkpoint = stages[add(std::move(train_labeler), "train-labeler")].dir / "checkpoint";
+
+    std::vector<std::string> labelled;
+    for (const auto& task : split.zero) {
+      const tasks::TaskDefinition* definition = *suite.Find(task);
+      Stage generate = BaseStage(config, "generate", generate_kinds);
+      generate.label = tag + " · generate " + task + " from \"" + definition->info.instruction + "\"";
+      SetPath(&generate.doc, "generate.sentence", definition->info.instruction);
+      SetPath(&generate.doc, "generate.demos", int64_t{demos});
+      SetPath(&generate.doc, "generate.first_seed", generate_first_seed);
+      SetPath(&generate.doc, "generate.examples", StringArray(split.few));
+      SetPath(&generate.doc, "generate.width", width);
+      SetPath(&generate.doc, "generate.height", height);
+      if (record_oracle) SetPath(&generate.doc, "video_generator.config.record_oracle_actions", true);
+      size_t g = add(std::move(generate), "generate-" + task);
+      split.generate[task] = g;
+
+      Stage label = BaseStage(config, "label", {std::string(DynamicsLabeler::kKind)});
+      label.label = tag + " · label " + task + " with " + labeler;
+      SetPath(&label.doc, "label.frames", (stages[g].dir / "frames.hdf5").string());
+      SetPath(&label.doc, "label.checkpoint", labeler_checkpoint.string());
+      labelled.push_back((stages[add(std::move(label), "label-" + task)].dir / "dataset.hdf5").string());
+    }
+
+    std::vector<std::string> both = split.few;
+    both.insert(both.end(), split.zero.begin(), split.zero.end());
+    const std::string policy = config.plugins.at(std::string(PolicyLearner::kKind)).info->name;
+    for (const char* trained_on : {kExpertOnly, kGenerated}) {
+      const bool generated = std::string(trained_on) == kGenerated;
+      if (!generated && !baseline) continue;
+      Stage train = BaseStage(config, "train", {std::string(PolicyLearner::kKind)});
+      train.label = tag + " · train " + policy + (generated ? " on experts + generated demos" : " on experts only");
+      std::vector<std::string> datasets = {experts_dir.string()};
+      if (generated) datasets.insert(datasets.end(), labelled.begin(), labelled.end());
+      SetPath(&train.doc, "train.datasets", StringArray(datasets));
+      SetPath(&train.doc, "train.tasks", StringArray(generated ? both : split.few));
+      SetPath(&train.doc, "train.zero_shot_tasks", StringArray(split.zero));
+      SetPath(&train.doc, "train.time_limit_s", *section.GetDouble("policy_time_limit_s"));
+      const fs::path checkpoint = stages[add(std::move(train), std::string("train-") + trained_on)].dir / "checkpoint";
+      for (const char* set : {"zero_shot", "few_shot"}) {
+        const bool zero_set = std::string(set) == "zero_shot";
+        if (!zero_set && !evaluate_few_shot) continue;
+        Stage eval = BaseStage(config, "eval", {"simulator", std::string(PolicyLearner::kKind)});
+        eval.label = tag + " · evaluate " + policy + (generated ? " (experts + generated)" : " (experts only)") +
+                     " on the " + (zero_set ? "zero-shot" : "few-shot") + " tasks";
+        SetPath(&eval.doc, "eval.checkpoint", checkpoint.string());
+        SetPath(&eval.doc, "eval.tasks", StringArray(zero_set ? split.zero : split.few));
+        SetPath(&eval.doc, "eval.episodes", int64_t{eval_episodes});
+        SetPath(&eval.doc, "eval.first_seed", eval_first_seed);
+        SetPath(&eval.doc, "eval.width", width);
+        SetPath(&eval.doc, "eval.height", height);
+        split.evals[trained_on][set] = add(std::move(eval), std::string("eval-") + trained_on + "-" + set);
+      }
+    }
+    splits.push_back(std::move(split));
+  }
+
+  HostLog().Info("experiment: " + std::to_string(splits.size()) + " split(s), " + std::to_string(stages.size()) +
+                 " stages; labeler " + labeler + (oracle ? " (ORACLE ablation)" : "") + "; stage cache " + cache.string());
+  double run_wall = 0;
+  for (size_t i = 0; i < stages.size(); ++i) {
+    DEMOGEN_RETURN_IF_ERROR(RunStage(&stages[i], i + 1, stages.size()));
+    if (!stages[i].cached) run_wall += stages[i].wall_s;
+  }
+
+  // the report
+  ordered_json stage_list = ordered_json::array();
+  for (const auto& s : stages) {
+    stage_list.push_back({{"label", s.label}, {"job", s.job}, {"dir", s.dir.string()}, {"key", s.key},
+                          {"cached", s.cached}, {"wall_s", s.wall_s}});
+  }
+  DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("stages.json", stage_list.dump(2) + "\n"));
+
+  const auto& expander = config.plugins.at("prompt_expander");
+  ordered_json provenance = {
+      {"labeler", PluginLine(config, std::string(DynamicsLabeler::kKind))},
+      {"labeler_oracle", oracle},
+      {"planner", PluginLine(config, "prompt_expander")},
+      {"planner_examples", "the split's few-shot tasks"},
+      {"generator", PluginLine(config, "video_generator")},
+      {"policy", PluginLine(config, std::string(PolicyLearner::kKind))},
+      {"simulator", PluginLine(config, "simulator")},
+      {"record_oracle_actions", record_oracle}};
+  std::string line = "labeler " + provenance["labeler"].get<std::string>() +
+                     (oracle ? " (ORACLE ablation: not a learned labeler)" : " (learned)") + "; planner " +
+                     expander.info->name + " " + expander.info->version + " shown the few-shot tasks' examples; generator " +
+                     provenance["generator"].get<std::string>() + "; policy " + provenance["policy"].get<std::string>() +
+                     "; simulator " + provenance["simulator"].get<std::string>() + "; " + std::to_string(experts) +
+                     " expert demos per few-shot task, " + std::to_string(demos) + " generated demos per zero-shot task (seeds " +
+                     std::to_string(generate_first_seed) + "..), " + std::to_string(eval_episodes) +
+                     " evaluation episodes per task (seeds " + std::to_string(eval_first_seed) + "..), " +
+                     std::to_string(width) + "x" + std::to_string(height) + " frames";
+  provenance["line"] = line;
+
+  ordered_json split_list = ordered_json::array();
+  double threshold = 0.5;
+  for (const auto& split : splits) {
+    ordered_json s = {{"few_shot", split.few_label}, {"zero_shot", split.zero_label},
+                      {"few_shot_tasks", split.few}, {"zero_shot_tasks", split.zero}};
+    ordered_json generated = ordered_json::object();
+    for (const auto& [task, index] : split.generate) {
+      DEMOGEN_ASSIGN_OR_RETURN(auto summary, ReadJson(stages[index].dir / "summary.json"));
+      generated[task] = {{"demos", summary.at("n")}, {"accomplished", summary.at("accomplished")},
+                         {"run", stages[index].dir.string()}};
+    }
+    s["generated"] = generated;
+    ordered_json policies = ordered_json::object();
+    for (const auto& [trained_on, sets] : split.evals) {
+      for (const auto& [set, index] : sets) {
+        DEMOGEN_ASSIGN_OR_RETURN(auto results, ReadJson(stages[index].dir / "results.json"));
+        threshold = results.value("threshold", threshold);
+        policies[trained_on][set] = EvalSummary(results, stages[index].dir);
+      }
+    }
+    s["policies"] = policies;
+    split_list.push_back(s);
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  ordered_json results = {{"name", config.name}, {"provenance", provenance}, {"threshold", threshold},
+                          {"splits", split_list}, {"stages", stage_list}, {"wall_s", wall_s},
+                          {"stages_run_wall_s", run_wall}, {"config_hash", config.Hash()}};
+  DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("results.json", results.dump(2) + "\n"));
+  const std::string md = ReportMarkdown(results);
+  DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("results.md", md));
+
+  std::printf("%s\n", line.c_str());
+  for (const auto& s : split_list) {
+    const std::string zero = s["zero_shot"].get<std::string>();
+    std::printf("zero-shot %s: experts + generated demos %s groups", zero.c_str(),
+                Count(Find(s, kGenerated, "zero_shot")).c_str());
+    if (Find(s, kExpertOnly, "zero_shot")) {
+      std::printf(", experts only %s", Count(Find(s, kExpertOnly, "zero_shot")).c_str());
+    }
+    std::printf("\n");
+  }
+  std::printf("report: %s\n", context.run_dir().File("results.md").c_str());
+  return OkStatus();
+}
+
+}  // namespace
+
+Job ExperimentJob() {
+  Job job;
+  job.name = "experiment";
+  job.doc = "The paper's experiment: per split, collect few-shot experts, train the labeler, generate, label, "
+            "train the policy with and without the generated demos, evaluate; stages cached";
+  job.required_kinds = {"simulator", "prompt_expander", "video_generator", std::string(DynamicsLabeler::kKind),
+                        std::string(PolicyLearner::kKind)};
+  job.run = RunExperimentJob;
+  return job;
+}
+
+std::string ExperimentSchema() { return kSchema; }
+
+}  // namespace demogen::core
