@@ -1,0 +1,150 @@
+#!/usr/bin/env bash
+# `demogen experiment` end to end on a tiny split (drawer-open's experts, drawer-close zero-shot):
+# the report's tables, a rerun taken from the stage cache, a policy-only change re-running only
+# the policy's stages, and a kill -9 mid-stage followed by a rerun giving the same results as an
+# uninterrupted run, with the killed stage's folder not taken as complete.
+set -euo pipefail
+demogen=$1
+source_dir=$2
+python=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+export OPENBLAS_NUM_THREADS=1
+
+cat > "$work/tiny.toml" <<TOML
+extends = "$source_dir/configs/experiments/paper.toml"
+name = "tiny"
+[engine]
+runs_dir = "$work/runs"
+[experiment]
+few_shot = ["drawer-open"]
+zero_shot = ["drawer-close"]
+experts = 4
+demos = 3
+eval_episodes = 3
+width = 64
+height = 64
+labeler_time_limit_s = 0.0
+policy_time_limit_s = 0.0
+[dynamics_labeler.config]
+image_size = 48
+channels = 8
+epochs = 2
+max_steps = 20
+response_epochs = 3
+threads = 1
+[policy_learner.config]
+image_size = 32
+max_steps = 20
+threads = 1
+TOML
+
+run() {  # OUT [flags...]
+  local out=$1; shift
+  "$demogen" experiment "$work/tiny.toml" --out "$out" "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
+}
+
+# 1. the whole experiment: 10 stages, the tables
+run "$work/a"
+for f in results.json results.md stages.json config.resolved.toml run.log; do
+  [ -s "$work/a/$f" ] || { echo "experiment: $f missing"; exit 1; }
+done
+grep -q "zero-shot drawer-close: experts + generated demos" "$work/a.log" || { cat "$work/a.log"; exit 1; }
+grep -q "| drawer | " "$work/a/results.md" || { cat "$work/a/results.md"; exit 1; }
+grep -q "labeler labeler-pose 0.1.0 (learned)" "$work/a/results.md"
+"$python" - "$work/a" <<'PY'
+import json, sys
+d = sys.argv[1]
+r = json.load(open(d + "/results.json"))
+stages = json.load(open(d + "/stages.json"))
+assert len(stages) == 10 and not any(s["cached"] for s in stages), [(s["label"], s["cached"]) for s in stages]
+(split,) = r["splits"]
+assert split["zero_shot_tasks"] == ["drawer-close"] and split["few_shot_tasks"] == ["drawer-open"], split
+assert split["generated"]["drawer-close"]["demos"] == 3, split["generated"]
+for policy in ("expert_only", "expert_generated"):
+    for s, task in (("zero_shot", "drawer-close"), ("few_shot", "drawer-open")):
+        e = split["policies"][policy][s]
+        t = e["tasks"][task]
+        assert t["episodes"] == 3 and 0 <= t["successes"] <= 3, (policy, s, t)
+        assert t["wilson95"][0] <= t["rate"] <= t["wilson95"][1], t
+        assert e["groups"] == 1 and list(e["group_results"]) == ["drawer"], e
+assert not r["provenance"]["labeler_oracle"]
+print("experiment report OK")
+PY
+
+# 2. unchanged: every stage from the cache
+run "$work/b"
+"$python" - "$work/b/stages.json" <<'PY'
+import json, sys
+stages = json.load(open(sys.argv[1]))
+assert len(stages) == 10 and all(s["cached"] for s in stages), [(s["label"], s["cached"]) for s in stages]
+print("rerun from cache OK")
+PY
+
+# 3. only the policy's config changed: its 2 trainings and 4 evaluations run, nothing upstream
+run "$work/c" --set policy_learner.config.max_steps=21
+"$python" - "$work/c/stages.json" <<'PY'
+import json, sys
+stages = json.load(open(sys.argv[1]))
+ran = sorted(s["job"] for s in stages if not s["cached"])
+kept = sorted(s["job"] for s in stages if s["cached"])
+assert ran == ["eval"] * 4 + ["train"] * 2, ran
+assert kept == ["collect", "generate", "label", "train"], kept   # the labeler's training is kept
+print("policy change re-runs only training and evaluation OK")
+PY
+
+# 4. kill -9 mid-stage (the generated demos' labelling or a policy's training), then rerun
+cache="$work/cache2"
+setsid "$demogen" experiment "$work/tiny.toml" --set experiment.cache_dir="\"$cache\"" --out "$work/killed" \
+  > "$work/killed.log" 2>&1 &
+pid=$!
+victim=""
+for _ in $(seq 1 1200); do
+  for d in "$cache"/label-* "$cache"/train-expert_only-*; do
+    if [ -d "$d" ] && [ ! -f "$d/stage.json" ]; then victim=$d; break 2; fi
+  done
+  sleep 0.05
+done
+[ -n "$victim" ] || { echo "no stage was seen running"; cat "$work/killed.log"; exit 1; }
+kill -9 -- "-$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
+sleep 0.5
+echo "killed the experiment while $(basename "$victim") ran"
+[ ! -f "$victim/stage.json" ] || { echo "the killed stage $victim looks complete"; exit 1; }
+[ ! -f "$work/killed/results.json" ] || { echo "a killed experiment wrote results"; exit 1; }
+run "$work/resumed" --set experiment.cache_dir="\"$cache\""
+grep -q "running in $victim" "$work/resumed.log" || { echo "the killed stage was not run again"; cat "$work/resumed.log"; exit 1; }
+"$python" - "$work/a" "$work/resumed" <<'PY'
+import glob, json, sys
+import h5py
+import numpy as np
+a, b = (json.load(open(d + "/results.json")) for d in sys.argv[1:])
+strip = lambda r: [{k: v for k, v in s.items() if k not in ("generated",)} for s in r["splits"]]
+def numbers(r):
+    out = {}
+    for s in r["splits"]:
+        for policy, sets in s["policies"].items():
+            for name, e in sets.items():
+                out[(policy, name)] = {t: v["successes"] for t, v in e["tasks"].items()}
+        out["generated"] = {t: g["accomplished"] for t, g in s["generated"].items()}
+    return out
+assert numbers(a) == numbers(b), (numbers(a), numbers(b))
+def labels(r):
+    stages = r["stages"]
+    (label,) = [s for s in stages if s["job"] == "label"]
+    with h5py.File(label["dir"] + "/dataset.hdf5", "r") as f:
+        return np.concatenate([f["data"][k]["actions"][:] for k in sorted(f["data"].keys())])
+assert np.array_equal(labels(a), labels(b)), "the resumed run labelled the demos differently"
+print("kill -9 and resume: same results OK")
+PY
+
+# 5. bad input: unpaired splits, a task on both sides
+set +e
+"$demogen" experiment "$work/tiny.toml" --set 'experiment.zero_shot=["drawer-close","door-close"]' --out "$work/bad1" > "$work/bad1.log" 2>&1
+code1=$?
+"$demogen" experiment "$work/tiny.toml" --set 'experiment.zero_shot=["drawer-open"]' --out "$work/bad2" > "$work/bad2.log" 2>&1
+code2=$?
+set -e
+[ "$code1" -eq 2 ] && grep -q "pair up one entry per split" "$work/bad1.log" || { echo "exit $code1"; cat "$work/bad1.log"; exit 1; }
+[ "$code2" -eq 2 ] && grep -q "'drawer-open' is in both" "$work/bad2.log" || { echo "exit $code2"; cat "$work/bad2.log"; exit 1; }
+echo "experiment test OK"
