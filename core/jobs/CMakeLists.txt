@@ -2,12 +2,14 @@
 add_library(demogen_jobs SHARED
   src/builtin.cc
   src/camera_settings.cc
+  src/child_process.cc
   src/collect_job.cc
   src/eval_job.cc
   src/experiment_job.cc
   src/experts_job.cc
   src/generate_job.cc
   src/label_job.cc
+  src/sweep.cc
   src/train_job.cc
   src/trained_plugin.cc)
 add_library(demogen::jobs ALIAS demogen_jobs)

@@ -6,3 +6,8 @@ endif()
 add_test(NAME experiment_end_to_end
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_test.sh $<TARGET_FILE:demogen> ${PROJECT_SOURCE_DIR} ${DEMOGEN_EXPERIMENT_PYTHON})
 set_tests_properties(experiment_end_to_end PROPERTIES TIMEOUT 600)
+add_test(NAME sweep_local
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:demogen> ${PROJECT_SOURCE_DIR} ${DEMOGEN_EXPERIMENT_PYTHON} local)
+add_test(NAME sweep_slurm
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:demogen> ${PROJECT_SOURCE_DIR} ${DEMOGEN_EXPERIMENT_PYTHON} slurm)
+set_tests_properties(sweep_local sweep_slurm PROPERTIES TIMEOUT 600)

@@ -11,33 +11,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export OPENBLAS_NUM_THREADS=1
 
-cat > "$work/tiny.toml" <<TOML
-extends = "$source_dir/configs/experiments/paper.toml"
-name = "tiny"
-[engine]
-runs_dir = "$work/runs"
-[experiment]
-few_shot = ["drawer-open"]
-zero_shot = ["drawer-close"]
-experts = 4
-demos = 3
-eval_episodes = 3
-width = 64
-height = 64
-labeler_time_limit_s = 0.0
-policy_time_limit_s = 0.0
-[dynamics_labeler.config]
-image_size = 48
-channels = 8
-epochs = 2
-max_steps = 20
-response_epochs = 3
-threads = 1
-[policy_learner.config]
-image_size = 32
-max_steps = 20
-threads = 1
-TOML
+source "$source_dir/tests/experiment/tiny_experiment.sh"
 
 run() {  # OUT [flags...]
   local out=$1; shift

@@ -20,6 +20,7 @@
 #include "demogen/core/job.h"
 #include "demogen/core/jobs/builtin.h"
 #include "demogen/core/jobs/generate.h"
+#include "demogen/core/jobs/sweep.h"
 #include "demogen/core/logging.h"
 #include "demogen/core/paths.h"
 #include "demogen/core/plugin_registry.h"
@@ -425,6 +426,40 @@ int main(int argc, char** argv) {
     std::vector<std::string> all = {"run.job=\"experiment\""};
     all.insert(all.end(), sets.begin(), sets.end());
     result = Run(config_file, all, out_dir);
+  });
+
+  // a grid of experiments
+  core::SweepOptions sweep_options;
+  std::vector<std::string> axis_texts;
+  auto* sweep = app.add_subcommand(
+      "sweep", "Run a grid of experiments (--axis KEY=v1,v2 ..., --seeds N) with a local process pool or a Slurm "
+               "job array, and write one comparison table");
+  sweep->add_option("file", sweep_options.config_file, "Experiment config (TOML)")->required();
+  sweep->add_option("--axis", axis_texts, "An axis of the grid: dotted.key=v1,v2,... (repeatable)");
+  sweep->add_option("--seeds", sweep_options.seeds, "Seeds per point: engine.seed = 0 .. N-1 (default 1)");
+  sweep->add_option("--launcher", sweep_options.launcher, "local (a process pool, the default) or slurm (sbatch job arrays)");
+  sweep->add_option("--jobs", sweep_options.jobs, "Points running at once (default 1)");
+  sweep->add_option("--sbatch-arg", sweep_options.sbatch_args, "An extra sbatch argument, e.g. --sbatch-arg=--partition=gpu (repeatable)")
+      ->allow_extra_args(false);
+  sweep->add_option("--set", sweep_options.sets, "Override a value in every point: dotted.key=value (repeatable)");
+  sweep->add_option("--out", sweep_options.out, "Sweep folder to use instead of runs/sweep-<name>-<time>");
+  sweep->callback([&] {
+    for (const auto& text : axis_texts) {
+      auto axis = core::ParseSweepAxis(text);
+      if (!axis.ok()) {
+        result = Fail(axis.status(), kUsageError);
+        return;
+      }
+      sweep_options.axes.push_back(*axis);
+    }
+    Status s = core::RunSweep(sweep_options);
+    core::FlushLogs();
+    if (!s.ok()) {
+      const auto code = s.code();
+      bool usage = code == demogen::StatusCode::kInvalidArgument || code == demogen::StatusCode::kNotFound ||
+                   code == demogen::StatusCode::kFailedPrecondition;
+      result = Fail(s, usage ? kUsageError : kRuntimeError);
+    }
   });
 
   // one verb per job, each a shortcut for a config

@@ -28,10 +28,7 @@
 #include "experiment_job.h"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/file.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -52,6 +49,7 @@
 #include "demogen/dynamics_labeler.h"
 #include "demogen/plugin_abi.h"
 #include "demogen/policy_learner.h"
+#include "child_process.h"
 #include "experts_job.h"
 
 namespace demogen::core {
@@ -226,37 +224,6 @@ void Seal(const RunConfig& experiment, const fs::path& cache, const std::string&
   stage->dir = cache / (slug + "-" + stage->key.substr(0, 16));
 }
 
-// runs `args` in a child process that dies with this one; its stdout goes to `stdout_path`
-// (its stderr, where progress goes, stays on the terminal). The exit status, or -signal.
-Expected<int> RunChild(const std::vector<std::string>& args, const fs::path& stdout_path) {
-  std::vector<std::string> storage = args;
-  std::vector<char*> argv;
-  for (auto& a : storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::string out = stdout_path.string();
-  const pid_t parent = ::getpid();
-  std::fflush(nullptr);
-  pid_t pid = ::fork();
-  if (pid < 0) return UnavailableError("cannot start '" + args[0] + "': fork failed");
-  if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);
-    int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, STDOUT_FILENO);
-      ::close(fd);
-    }
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return UnavailableError("waiting for '" + args[0] + "' failed");
-  }
-  if (WIFSIGNALED(status)) return -WTERMSIG(status);
-  return WEXITSTATUS(status);
-}
-
 // "4.2 s", "12m05s"
 std::string FormatSeconds(double seconds) {
   char buf[32];
@@ -326,21 +293,16 @@ Status RunStage(Stage* stage, size_t index, size_t count) {
   if (ec) return UnavailableError("cannot create '" + stage->dir.string() + "': " + ec.message());
   const fs::path config = stage->dir / "stage.toml";
   DEMOGEN_RETURN_IF_ERROR(WriteFileAtomic(config.string(), CanonicalToml(stage->doc)));
-  const char* override_exe = std::getenv("DEMOGEN_EXECUTABLE");
-  const std::string demogen = override_exe && *override_exe ? override_exe : (fs::path(ExecutableDir()) / "demogen").string();
-  if (!fs::exists(demogen)) {
-    return FailedPreconditionError("the experiment runs each stage with '" + demogen +
-                                   "', which does not exist; build the target demogen (or set DEMOGEN_EXECUTABLE)");
-  }
+  DEMOGEN_ASSIGN_OR_RETURN(const std::string demogen, DemogenExecutable());
   HostLog().Info(prefix + ": running in " + stage->dir.string());
   FlushLogs();
   const auto start = std::chrono::steady_clock::now();
-  DEMOGEN_ASSIGN_OR_RETURN(int code, RunChild({demogen, "run", config.string(), "--out", stage->dir.string()},
-                                              stage->dir / "stdout.txt"));
+  DEMOGEN_ASSIGN_OR_RETURN(pid_t pid, SpawnChild({demogen, "run", config.string(), "--out", stage->dir.string()},
+                                                 stage->dir / "stdout.txt", /*stderr_too=*/false));
+  DEMOGEN_ASSIGN_OR_RETURN(int code, WaitChild(pid));
   stage->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (code != 0) {
-    std::string why = code < 0 ? "was killed by signal " + std::to_string(-code) : "exited with status " + std::to_string(code);
-    return InternalError("stage '" + stage->label + "' (demogen run " + config.string() + ") " + why +
+    return InternalError("stage '" + stage->label + "' (demogen run " + config.string() + ") " + ExitText(code) +
                          "; its log is " + (stage->dir / "run.log").string() + ", which ends:\n" +
                          Tail(stage->dir / "run.log", 8));
   }

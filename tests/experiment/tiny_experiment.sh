@@ -1,0 +1,30 @@
+# tiny_experiment.sh: sourced by the experiment tests; writes $work/tiny.toml, an experiment of
+# seconds (drawer-open's experts, drawer-close zero-shot, a few steps of every learner) that
+# keeps its runs and stage cache under $work.
+cat > "$work/tiny.toml" <<TOML
+extends = "$source_dir/configs/experiments/paper.toml"
+name = "tiny"
+[engine]
+runs_dir = "$work/runs"
+[experiment]
+few_shot = ["drawer-open"]
+zero_shot = ["drawer-close"]
+experts = 4
+demos = 3
+eval_episodes = 3
+width = 64
+height = 64
+labeler_time_limit_s = 0.0
+policy_time_limit_s = 0.0
+[dynamics_labeler.config]
+image_size = 48
+channels = 8
+epochs = 2
+max_steps = 20
+response_epochs = 3
+threads = 1
+[policy_learner.config]
+image_size = 32
+max_steps = 20
+threads = 1
+TOML
