@@ -112,7 +112,12 @@ assert np.array_equal(labels(a), labels(b)), "the resumed run labelled the demos
 print("kill -9 and resume: same results OK")
 PY
 
-# 5. bad input: unpaired splits, a task on both sides
+# 5. every shipped experiment config is valid (base.toml is only extended)
+for f in "$source_dir"/configs/quickstart.toml "$source_dir"/configs/experiments/paper.toml "$source_dir"/configs/ablations/*.toml; do
+  "$demogen" config check "$f" > "$work/check.log" 2>&1 || { echo "$f:"; cat "$work/check.log"; exit 1; }
+done
+
+# 6. bad input: unpaired splits, a task on both sides
 set +e
 "$demogen" experiment "$work/tiny.toml" --set 'experiment.zero_shot=["drawer-close","door-close"]' --out "$work/bad1" > "$work/bad1.log" 2>&1
 code1=$?

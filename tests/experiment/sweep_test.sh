@@ -66,4 +66,20 @@ md = open(d + "/comparison.md").read()
 assert "| policy_learner.config.max_steps |" in md and "drawer-close: generated" in md, md
 print("sweep comparison OK")
 PY
+# local: two config files, the learned labeler's and the oracle ablation's, as an axis
+if [ "$launcher" = local ]; then
+  "$demogen" sweep "$work/tiny.toml" "$work/tiny-oracle.toml" --jobs 2 --out "$work/files" > "$work/files.log" 2>&1 \
+    || { cat "$work/files.log"; cat "$work"/files/point-*.log; exit 1; }
+  "$python" - "$work/files" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1] + "/comparison.json"))
+assert not c["failed"], c["failed"]
+names = [r["config"].rsplit("/", 1)[1] for r in c["points"]]
+assert names == ["tiny.toml", "tiny-oracle.toml"], names
+assert "(learned)" in c["points"][0]["provenance"] and "ORACLE" in c["points"][1]["provenance"], c["points"]
+md = open(sys.argv[1] + "/comparison.md").read()
+assert "| 1 | tiny-oracle.toml | 0 | labeler-oracle 0.1.0 (ORACLE) |" in md, md
+print("sweep over config files OK")
+PY
+fi
 echo "sweep test ($launcher) OK"

@@ -1,9 +1,9 @@
-# tiny_experiment.sh: sourced by the experiment tests; writes $work/tiny.toml, an experiment of
-# seconds (drawer-open's experts, drawer-close zero-shot, a few steps of every learner) that
-# keeps its runs and stage cache under $work.
-cat > "$work/tiny.toml" <<TOML
-extends = "$source_dir/configs/experiments/paper.toml"
-name = "tiny"
+# tiny_experiment.sh: sourced by the experiment tests (with $work and $source_dir set). Writes
+# $work/tiny.toml, an experiment of seconds (drawer-open's experts, drawer-close zero-shot, a
+# few steps of every learner) with the learned labeler-pose, and $work/tiny-oracle.toml, the
+# same with the labeler-oracle ablation; both keep their runs and stage cache under $work.
+tiny_common() {
+  cat <<TOML
 [engine]
 runs_dir = "$work/runs"
 [experiment]
@@ -16,6 +16,17 @@ width = 64
 height = 64
 labeler_time_limit_s = 0.0
 policy_time_limit_s = 0.0
+[policy_learner.config]
+image_size = 32
+max_steps = 20
+threads = 1
+TOML
+}
+{
+  echo "extends = \"$source_dir/configs/experiments/paper.toml\""
+  echo 'name = "tiny"'
+  tiny_common
+  cat <<'TOML'
 [dynamics_labeler.config]
 image_size = 48
 channels = 8
@@ -23,8 +34,10 @@ epochs = 2
 max_steps = 20
 response_epochs = 3
 threads = 1
-[policy_learner.config]
-image_size = 32
-max_steps = 20
-threads = 1
 TOML
+} > "$work/tiny.toml"
+{
+  echo "extends = \"$source_dir/configs/ablations/labeler-oracle.toml\""
+  echo 'name = "tiny-oracle"'
+  tiny_common
+} > "$work/tiny-oracle.toml"

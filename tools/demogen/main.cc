@@ -434,7 +434,9 @@ int main(int argc, char** argv) {
   auto* sweep = app.add_subcommand(
       "sweep", "Run a grid of experiments (--axis KEY=v1,v2 ..., --seeds N) with a local process pool or a Slurm "
                "job array, and write one comparison table");
-  sweep->add_option("file", sweep_options.config_file, "Experiment config (TOML)")->required();
+  sweep->add_option("files", sweep_options.config_files,
+                    "Experiment config(s) (TOML); several form an axis of their own, e.g. the paper's and an ablation's")
+      ->required();
   sweep->add_option("--axis", axis_texts, "An axis of the grid: dotted.key=v1,v2,... (repeatable)");
   sweep->add_option("--seeds", sweep_options.seeds, "Seeds per point: engine.seed = 0 .. N-1 (default 1)");
   sweep->add_option("--launcher", sweep_options.launcher, "local (a process pool, the default) or slurm (sbatch job arrays)");

@@ -140,6 +140,11 @@ type = "bool"
 doc = "the generator records the executed actions and the true hand (video_generator.config.record_oracle_actions) for measuring labels (tools/label_table); no learned labeler reads them. Forced on for an ORACLE labeler, which needs them"
 default = false
 
+[generate_simulator]
+type = "string"
+doc = "simulator plugin the demos are generated in (e.g. simulator-bullet, to evaluate in another backend than the one that generated); empty: [simulator]'s"
+default = ""
+
 [cache_dir]
 type = "string"
 doc = "folder of the stage cache (relative to the working directory); empty: <engine.runs_dir>/stages"
@@ -470,6 +475,12 @@ Status RunExperimentJob(JobContext& context) {
   std::string cache_text = *section.GetString("cache_dir");
   const fs::path cache = fs::absolute(cache_text.empty() ? fs::path(config.runs_dir) / "stages" : fs::path(cache_text))
                              .lexically_normal();
+  const std::string simulator = config.plugins.at("simulator").info->name;
+  const std::string generate_simulator = *section.GetString("generate_simulator");
+  if (!generate_simulator.empty()) {
+    auto found = context.registry().Find("simulator", generate_simulator, "");
+    if (!found.ok()) return found.status().WithPrefix("experiment.generate_simulator");
+  }
   const std::vector<std::string> generate_kinds = {"simulator", "prompt_expander", "video_generator"};
 
   struct Split {
@@ -540,6 +551,9 @@ Status RunExperimentJob(JobContext& context) {
       SetPath(&generate.doc, "generate.width", width);
       SetPath(&generate.doc, "generate.height", height);
       if (record_oracle) SetPath(&generate.doc, "video_generator.config.record_oracle_actions", true);
+      if (!generate_simulator.empty() && generate_simulator != simulator) {
+        generate.doc.insert_or_assign("simulator", toml::table{{"plugin", generate_simulator}});
+      }
       size_t g = add(std::move(generate), "generate-" + task);
       split.generate[task] = g;
 
@@ -608,11 +622,13 @@ Status RunExperimentJob(JobContext& context) {
       {"generator", PluginLine(config, "video_generator")},
       {"policy", PluginLine(config, std::string(PolicyLearner::kKind))},
       {"simulator", PluginLine(config, "simulator")},
+      {"generate_simulator", generate_simulator.empty() ? simulator : generate_simulator},
       {"record_oracle_actions", record_oracle}};
   std::string line = "labeler " + provenance["labeler"].get<std::string>() +
                      (oracle ? " (ORACLE ablation: not a learned labeler)" : " (learned)") + "; planner " +
                      expander.info->name + " " + expander.info->version + " shown the few-shot tasks' examples; generator " +
-                     provenance["generator"].get<std::string>() + "; policy " + provenance["policy"].get<std::string>() +
+                     provenance["generator"].get<std::string>() +
+                     (generate_simulator.empty() || generate_simulator == simulator ? "" : " in " + generate_simulator) + "; policy " + provenance["policy"].get<std::string>() +
                      "; simulator " + provenance["simulator"].get<std::string>() + "; " + std::to_string(experts) +
                      " expert demos per few-shot task, " + std::to_string(demos) + " generated demos per zero-shot task (seeds " +
                      std::to_string(generate_first_seed) + "..), " + std::to_string(eval_episodes) +

@@ -29,6 +29,7 @@ using nlohmann::ordered_json;
 
 struct Point {
   size_t index = 0;
+  std::string file;                 // its experiment config
   std::vector<std::string> values;  // one per axis
   int seed = 0;
   std::vector<std::string> sets;    // every override it runs with
@@ -37,13 +38,14 @@ struct Point {
 
 std::string Describe(const SweepOptions& options, const Point& p) {
   std::vector<std::string> parts;
+  if (options.config_files.size() > 1) parts.push_back("config=" + fs::path(p.file).filename().string());
   for (size_t a = 0; a < options.axes.size(); ++a) parts.push_back(options.axes[a].key + "=" + p.values[a]);
   parts.push_back("seed " + std::to_string(p.seed));
   return "point " + std::to_string(p.index) + " (" + Join(parts) + ")";
 }
 
 std::vector<std::string> ExperimentArgs(const std::string& demogen, const SweepOptions& options, const Point& p) {
-  std::vector<std::string> args = {demogen, "experiment", fs::absolute(options.config_file).string()};
+  std::vector<std::string> args = {demogen, "experiment", fs::absolute(p.file).string()};
   for (const auto& s : p.sets) args.insert(args.end(), {"--set", s});
   args.insert(args.end(), {"--out", p.dir.string()});
   return args;
@@ -201,12 +203,15 @@ Status RunSweep(const SweepOptions& options) {
   if (options.seeds < 1 || options.jobs < 1) return InvalidArgumentError("--seeds and --jobs must be at least 1");
 
   // the grid: every combination of the axes' values, times the seeds
+  if (options.config_files.empty()) return InvalidArgumentError("give the sweep an experiment config");
   std::vector<Point> points;
+  for (const auto& file : options.config_files) {
   std::vector<size_t> at(options.axes.size(), 0);
   for (bool more = true; more;) {
     for (int seed = 0; seed < options.seeds; ++seed) {
       Point p;
       p.index = points.size();
+      p.file = file;
       p.seed = seed;
       p.sets = options.sets;
       for (size_t a = 0; a < options.axes.size(); ++a) {
@@ -225,11 +230,12 @@ Status RunSweep(const SweepOptions& options) {
       at[a] = 0;
     }
   }
+  }
 
   // every point's config is valid before anything runs
   std::string name = "sweep", runs_dir = "runs";
   for (const Point& p : points) {
-    auto doc = LoadConfigFile(options.config_file);
+    auto doc = LoadConfigFile(p.file);
     if (!doc.ok()) return doc.status();
     Status s = ApplyOverride(&*doc, "run.job=\"experiment\"");
     for (size_t i = 0; s.ok() && i < p.sets.size(); ++i) s = ApplyOverride(&*doc, p.sets[i]);
@@ -247,7 +253,10 @@ Status RunSweep(const SweepOptions& options) {
     p.dir = sweep->File("point-" + std::to_string(p.index));
     p.log = sweep->File("point-" + std::to_string(p.index) + ".log");
   }
-  ordered_json grid = {{"config", fs::absolute(options.config_file).string()},
+  std::vector<std::string> files;
+  for (const auto& f : options.config_files) files.push_back(fs::absolute(f).string());
+  const bool by_file = files.size() > 1;
+  ordered_json grid = {{"configs", files},
                        {"launcher", options.launcher},
                        {"jobs", options.jobs},
                        {"seeds", options.seeds},
@@ -257,7 +266,7 @@ Status RunSweep(const SweepOptions& options) {
   grid["axes"] = axes;
   ordered_json point_list = ordered_json::array();
   for (const Point& p : points) {
-    point_list.push_back({{"index", p.index}, {"values", p.values}, {"seed", p.seed}, {"sets", p.sets},
+    point_list.push_back({{"index", p.index}, {"config", fs::absolute(p.file).string()}, {"values", p.values}, {"seed", p.seed}, {"sets", p.sets},
                           {"dir", p.dir.string()}, {"log", p.log.string()}});
   }
   grid["points"] = point_list;
@@ -292,24 +301,24 @@ Status RunSweep(const SweepOptions& options) {
   }
   std::ostringstream md;
   md << "# Sweep " << name << ": " << points.size() << " points\n\n"
-     << "Config " << fs::absolute(options.config_file).string() << (options.sets.empty() ? "" : " with " + Join(options.sets))
+     << "Config " << Join(files) << (options.sets.empty() ? "" : " with " + Join(options.sets))
      << "; seeds 0.." << options.seeds - 1 << " (engine.seed); launcher " << options.launcher
      << ". Zero-shot groups accomplished (successes/episodes) of the policy trained on the experts plus the "
         "labelled generated demos, and of the experts-only baseline. Each point's report is point-<i>/results.md.\n\n";
-  md << "| point |";
+  md << "| point |" << (by_file ? " config |" : "");
   for (const auto& a : options.axes) md << " " << a.key << " |";
   md << " seed | labeler |";
   for (const auto& z : split_names) md << " " << z << ": generated | " << z << ": experts only |";
   md << "\n|---|";
-  for (size_t i = 0; i < options.axes.size() + 2 + 2 * split_names.size(); ++i) md << "---|";
+  for (size_t i = 0; i < options.axes.size() + (by_file ? 3 : 2) + 2 * split_names.size(); ++i) md << "---|";
   md << "\n";
   ordered_json rows = ordered_json::array();
   std::map<std::vector<std::string>, std::map<std::string, std::map<std::string, Stat>>> stats;
   for (const Point& p : points) {
-    md << "| " << p.index << " |";
+    md << "| " << p.index << " |" << (by_file ? " " + fs::path(p.file).filename().string() + " |" : "");
     for (const auto& v : p.values) md << " " << v << " |";
     md << " " << p.seed << " |";
-    ordered_json row = {{"index", p.index}, {"values", p.values}, {"seed", p.seed}, {"dir", p.dir.string()}};
+    ordered_json row = {{"index", p.index}, {"config", fs::absolute(p.file).string()}, {"values", p.values}, {"seed", p.seed}, {"dir", p.dir.string()}};
     if (results[p.index].is_null()) {
       md << " failed: " << p.log.filename().string() << " |";
       for (size_t i = 0; i < 2 * split_names.size(); ++i) md << " – |";
@@ -334,7 +343,9 @@ Status RunSweep(const SweepOptions& options) {
         if (e == nullptr) continue;
         per_split[z][policy] = {{"groups_accomplished", (*e)["groups_accomplished"]}, {"groups", (*e)["groups"]},
                                 {"successes", (*e)["successes"]}, {"episodes", (*e)["episodes"]}};
-        Stat& st = stats[p.values][z][policy];
+        std::vector<std::string> group_key = p.values;
+        if (by_file) group_key.insert(group_key.begin(), fs::path(p.file).filename().string());
+        Stat& st = stats[group_key][z][policy];
         st.groups.push_back((*e)["groups_accomplished"].get<double>());
         st.rate.push_back((*e)["successes"].get<double>() / std::max(1.0, (*e)["episodes"].get<double>()));
         st.of = (*e)["groups"].get<int>();
@@ -345,11 +356,12 @@ Status RunSweep(const SweepOptions& options) {
     rows.push_back(row);
   }
   md << "\nOver the seeds (mean ± sample standard deviation): zero-shot groups accomplished, and success rate.\n\n| ";
+  if (by_file) md << "config | ";
   for (const auto& a : options.axes) md << a.key << " | ";
   md << "seeds |";
   for (const auto& z : split_names) md << " " << z << ": generated | " << z << ": experts only |";
   md << "\n|";
-  for (size_t i = 0; i < options.axes.size() + 1 + 2 * split_names.size(); ++i) md << "---|";
+  for (size_t i = 0; i < options.axes.size() + (by_file ? 2 : 1) + 2 * split_names.size(); ++i) md << "---|";
   md << "\n";
   ordered_json summary = ordered_json::array();
   for (const auto& [values, by_split] : stats) {

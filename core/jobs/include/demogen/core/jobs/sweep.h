@@ -1,7 +1,8 @@
 // demogen/core/jobs/sweep.h: a grid of experiments for ablations (`demogen sweep`).
 //
-// Every point of the grid (one value per axis, times the seeds) is an independent
-// `demogen experiment FILE --set KEY=VALUE ... --set engine.seed=S --out SWEEP/point-<i>`, so
+// Every point of the grid (one config file, one value per axis, times the seeds) is an
+// independent `demogen experiment FILE --set KEY=VALUE ... --set engine.seed=S --out
+// SWEEP/point-<i>`, so
 // a point is exactly what that command does by hand; points share the stage cache, so what
 // an axis does not change is computed once. A launcher runs them: "local" (a pool of `jobs`
 // processes on this machine) or "slurm" (one sbatch job array, `jobs` tasks at a time, waited
@@ -34,7 +35,9 @@ struct SweepAxis {
 Expected<SweepAxis> ParseSweepAxis(const std::string& text);
 
 struct SweepOptions {
-  std::string config_file;          // an experiment config
+  /// experiment configs; several form an axis of their own ("config": e.g. the paper's and
+  /// an ablation's)
+  std::vector<std::string> config_files;
   std::vector<std::string> sets;    // overrides every point gets
   std::vector<SweepAxis> axes;
   int seeds = 1;                    // engine.seed = 0 .. seeds-1
