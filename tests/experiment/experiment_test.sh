@@ -43,6 +43,11 @@ for policy in ("expert_only", "expert_generated"):
         assert t["wilson95"][0] <= t["rate"] <= t["wilson95"][1], t
         assert e["groups"] == 1 and list(e["group_results"]) == ["drawer"], e
 assert not r["provenance"]["labeler_oracle"]
+labels = split["labels"]["drawer-close"]   # Table 5: measured against the recorded actions
+assert len(labels["agreement"]) == 4 and all(0 <= a <= 1 for a in labels["agreement"]), labels
+assert labels["transitions"] > 0 and labels["hand_error_cm"] > 0, labels
+md = open(d + "/results.md").read()
+assert "(the paper's Table 5)" in md and "| drawer-close | " in md and "| **all** | " in md, md
 print("experiment report OK")
 PY
 

@@ -179,6 +179,12 @@ TEST_F(LabelCliTest, OracleAblationWritesTheRecordedActions) {
   EXPECT_EQ(label["provenance"], "generated+labeler-oracle (oracle ablation)");
   EXPECT_TRUE(label["labeler"]["oracle"].get<bool>());
   EXPECT_FALSE(label["labelled_states"].get<bool>());
+  // measured against what the generator executed: the executed actions agree everywhere
+  ASSERT_TRUE(label["accuracy"].is_object()) << label.dump(2);
+  EXPECT_EQ(label["accuracy"]["transitions"], label["transitions"]);
+  ASSERT_EQ(label["accuracy"]["agreement"].size(), 4u);
+  for (double a : label["accuracy"]["agreement"]) EXPECT_EQ(a, 1.0);
+  EXPECT_FALSE(label["accuracy"].contains("hand_error_cm"));  // no labelled states to measure
 
   // a learner sees no states in it: a state policy refuses it, naming the episode and the fix
   auto source = demogen::core::data::DatasetEpisodeSource::Open({out / "dataset.hdf5"});
@@ -198,6 +204,42 @@ TEST_F(LabelCliTest, OracleAblationWritesTheRecordedActions) {
   EXPECT_THAT(bc.output, HasSubstr("policy-bc learns from states"));
   EXPECT_FALSE(fs::exists(Dir("bc-on-oracle") / "checkpoint"));
 #endif
+}
+
+// a learned labeler labels frames whose records hold the generator's ground truth without
+// seeing it (the fixture refuses metadata with oracle_* keys), and is measured against it
+TEST_F(LabelCliTest, ALearnedLabelerNeverSeesTheGroundTruthAndIsMeasuredAgainstIt) {
+  const fs::path train = Dir("train-mean");
+  Result t = Cli("train --labeler fixture.mean-labeler " + FixturePath() + " --datasets " + Datasets().string() +
+                 " --out " + train.string());
+  ASSERT_EQ(t.code, 0) << t.output;
+  const fs::path out = Dir("label-mean");
+  Result l = Cli("label --labeler fixture.mean-labeler " + FixturePath() + " --checkpoint " +
+                 (train / "checkpoint").string() + " --frames " + Frames().string() + " --out " + out.string());
+  ASSERT_EQ(l.code, 0) << l.output;
+  json label = ReadJson(out / "label.json");
+  ASSERT_TRUE(label["accuracy"].is_object()) << label.dump(2);
+  ASSERT_EQ(label["accuracy"]["agreement"].size(), 4u);
+  // one mean action for every transition: it agrees exactly where the executed action has the
+  // mean's class, which the recorded actions give by hand
+  auto reader = demogen::core::data::DatasetReader::Open(out / "dataset.hdf5");
+  ASSERT_TRUE(reader.ok());
+  auto cls = [](double a) { return a < -0.1 ? 0 : (a > 0.1 ? 2 : 1); };
+  std::vector<double> agree(4, 0.0);
+  double n = 0;
+  for (int i = 0; i < 2; ++i) {
+    const std::string demo = "demo_" + std::to_string(i);
+    json record = ReadJson(Dir("generate") / "records" / (demo + ".json"));
+    auto episode = reader->ReadEpisode(demo);
+    ASSERT_TRUE(episode.ok());
+    const json& executed = record["generator_metadata"]["oracle_actions"];
+    for (size_t s = 0; s < executed.size() && s < episode->actions.size(); ++s, ++n) {
+      for (size_t d = 0; d < 4; ++d) agree[d] += cls(executed[s][d].get<double>()) == cls(episode->actions[s][d]);
+    }
+  }
+  for (size_t d = 0; d < 4; ++d) EXPECT_NEAR(label["accuracy"]["agreement"][d].get<double>(), agree[d] / n, 1e-12) << d;
+  // its states are the mean expert state: the hand error is measured, in cm
+  EXPECT_GT(label["accuracy"]["hand_error_cm"].get<double>(), 0.0);
 }
 
 TEST_F(LabelCliTest, LabelRefusesAnOracleWithoutTheFlagAndMissingStates) {

@@ -137,8 +137,8 @@ default = true
 
 [record_oracle_actions]
 type = "bool"
-doc = "the generator records the executed actions and the true hand (video_generator.config.record_oracle_actions) for measuring labels (tools/label_table); no learned labeler reads them. Forced on for an ORACLE labeler, which needs them"
-default = false
+doc = "the generator records the executed actions and the true hand (video_generator.config.record_oracle_actions), against which the label job measures the labels (the report's Table 5); the label job gives them to an ORACLE labeler only, never to a learned one. Forced on for an ORACLE labeler, which needs them"
+default = true
 
 [generate_simulator]
 type = "string"
@@ -382,6 +382,53 @@ const ordered_json* Find(const ordered_json& split, const std::string& policy, c
   return &split["policies"][policy][set];
 }
 
+// the paper's Table 5 for one split: the labels of the generated demos against what the
+// generator executed, per zero-shot task and pooled
+std::string LabelTable(const ordered_json& split) {
+  std::ostringstream md;
+  md << "Labels of the generated demos against the actions the generator executed (the paper's Table 5): per "
+        "dimension, the share of transitions whose labelled action falls in the executed action's class "
+        "(< -0.1, |a| <= 0.1, > 0.1); hand error: mean distance of the labelled hand from the true one.\n\n";
+  bool any = false;
+  std::vector<double> pooled(4, 0.0);
+  double pooled_n = 0, hand_sum = 0, hand_n = 0;
+  std::ostringstream rows;
+  for (const auto& [task, a] : split["labels"].items()) {
+    if (a.is_null() || !a.contains("agreement")) continue;
+    any = true;
+    const auto& agreement = a["agreement"];
+    const double n = a["transitions"].get<double>();
+    std::vector<std::string> cells;
+    for (size_t d = 0; d < agreement.size(); ++d) {
+      cells.push_back(Fixed(agreement[d].get<double>(), 2));
+      if (d < pooled.size()) pooled[d] += agreement[d].get<double>() * n;
+    }
+    pooled_n += n;
+    std::string hand = "–";
+    if (a.contains("hand_error_cm")) {
+      hand = Fixed(a["hand_error_cm"].get<double>(), 2) + " cm";
+      hand_sum += a["hand_error_cm"].get<double>() * n;
+      hand_n += n;
+    }
+    rows << "| " << task << " | " << Join(cells, " / ") << " (" << Fixed(a["agreement_mean"].get<double>(), 2) << ") | "
+         << hand << " | " << static_cast<int64_t>(n) << " |\n";
+  }
+  if (!any) {
+    return md.str() + "Not measured: the generator recorded no executed actions (experiment.record_oracle_actions = false).\n";
+  }
+  md << "| task | agreement x / y / z / grip (mean) | hand error | transitions |\n|---|---|---|---|\n" << rows.str();
+  std::vector<std::string> cells;
+  double mean = 0;
+  for (double v : pooled) {
+    cells.push_back(Fixed(v / std::max(1.0, pooled_n), 2));
+    mean += v / std::max(1.0, pooled_n);
+  }
+  md << "| **all** | " << Join(cells, " / ") << " (" << Fixed(mean / 4, 2) << ") | "
+     << (hand_n > 0 ? Fixed(hand_sum / hand_n, 2) + " cm" : std::string("–")) << " | " << static_cast<int64_t>(pooled_n)
+     << " |\n";
+  return md.str();
+}
+
 std::string ReportMarkdown(const ordered_json& results) {
   std::ostringstream md;
   const auto& p = results["provenance"];
@@ -430,7 +477,7 @@ std::string ReportMarkdown(const ordered_json& results) {
            << " |\n";
       }
     }
-    md << "\n";
+    md << "\n" << LabelTable(split) << "\n";
   }
   md << "Generated demos accomplished: the generator's own rollout judged by the task's success test; reported "
         "only (every generated demo is labelled and trained on).\n\n";
@@ -487,6 +534,7 @@ Status RunExperimentJob(JobContext& context) {
     std::string few_label, zero_label;
     std::vector<std::string> few, zero;
     std::map<std::string, size_t> generate;  // task -> stage index
+    std::map<std::string, size_t> label;     // task -> stage index
     std::map<std::string, std::map<std::string, size_t>> evals;  // policy -> set -> stage index
   };
   std::vector<Split> splits;
@@ -561,7 +609,9 @@ Status RunExperimentJob(JobContext& context) {
       label.label = tag + " · label " + task + " with " + labeler;
       SetPath(&label.doc, "label.frames", (stages[g].dir / "frames.hdf5").string());
       SetPath(&label.doc, "label.checkpoint", labeler_checkpoint.string());
-      labelled.push_back((stages[add(std::move(label), "label-" + task)].dir / "dataset.hdf5").string());
+      const size_t l = add(std::move(label), "label-" + task);
+      split.label[task] = l;
+      labelled.push_back((stages[l].dir / "dataset.hdf5").string());
     }
 
     std::vector<std::string> both = split.few;
@@ -648,6 +698,12 @@ Status RunExperimentJob(JobContext& context) {
                          {"run", stages[index].dir.string()}};
     }
     s["generated"] = generated;
+    ordered_json labels = ordered_json::object();
+    for (const auto& [task, index] : split.label) {
+      DEMOGEN_ASSIGN_OR_RETURN(auto summary, ReadJson(stages[index].dir / "label.json"));
+      labels[task] = summary.contains("accuracy") ? summary["accuracy"] : nlohmann::json(nullptr);
+    }
+    s["labels"] = labels;
     ordered_json policies = ordered_json::object();
     for (const auto& [trained_on, sets] : split.evals) {
       for (const auto& [set, index] : sets) {

@@ -13,10 +13,17 @@
 //                    obs/<camera>_image = the frames before each action (label.images),
 //                    rewards and successes 0 (not judged), the frames demo's task,
 //                    instruction and seed; root provenance "generated+<labeler>"
-//   label.json       per demo: frames, transitions, states width; totals, provenance, inputs
+//   label.json       per demo: frames, transitions, states width; totals, provenance, inputs;
+//                    `accuracy` when the generator recorded its ground truth
+//                    (record_oracle_actions): per-dimension agreement with the executed
+//                    actions and the hand error, measured after labelling
+//
+// A learned labeler is never given the generator's ground truth: the "oracle_*" keys are
+// taken out of the metadata it receives.
 #include "label_job.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -103,6 +110,84 @@ Expected<std::string> GeneratorMetadata(const fs::path& records, const std::stri
   if (meta == record.end() || meta->is_null()) return std::string();
   return meta->dump();
 }
+
+// The generator metadata a labeler is given: an ORACLE labeler gets it whole; a learned one
+// without the generator's ground truth (the "oracle_*" keys record_oracle_actions adds), which
+// only measures labels after labelling.
+std::string MetadataForLabeler(const std::string& metadata, bool oracle) {
+  if (oracle || metadata.empty()) return metadata;
+  nlohmann::json meta = nlohmann::json::parse(metadata, nullptr, false);
+  if (!meta.is_object()) return metadata;
+  for (auto it = meta.begin(); it != meta.end();) {
+    if (it.key().rfind("oracle_", 0) == 0) {
+      it = meta.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  return meta.dump();
+}
+
+// The labels against the generator's ground truth, when it was recorded: per dimension, the
+// transitions whose labelled action falls in the executed action's class (< -0.1, |a| <= 0.1,
+// > 0.1; tools/label_table's agreement), and the labelled hand's distance from the true one.
+struct LabelAccuracy {
+  int64_t transitions = 0;
+  std::vector<int64_t> agree;
+  double hand_cm_sum = 0;
+  int64_t hand_frames = 0;
+
+  static int Class(double a) { return a < -0.1 ? 0 : (a > 0.1 ? 2 : 1); }
+
+  // false when `metadata` holds no oracle_actions
+  bool Add(const std::string& metadata, const Labels& labels, bool placeholder_states) {
+    nlohmann::json meta = nlohmann::json::parse(metadata.empty() ? "{}" : metadata, nullptr, false);
+    if (!meta.is_object() || !meta.contains("oracle_actions") || !meta["oracle_actions"].is_array()) return false;
+    const auto& truth = meta["oracle_actions"];
+    const size_t n = std::min(truth.size(), labels.actions.size());
+    for (size_t t = 0; t < n; ++t) {
+      const auto& executed = truth[t];
+      const auto& labelled = labels.actions[t];
+      const size_t dims = std::min<size_t>(executed.size(), labelled.size());
+      if (agree.size() < dims) agree.resize(dims, 0);
+      for (size_t d = 0; d < dims; ++d) {
+        if (!executed[d].is_number()) continue;
+        agree[d] += Class(executed[d].get<double>()) == Class(labelled[d]) ? 1 : 0;
+      }
+      ++transitions;
+    }
+    if (!placeholder_states && meta.contains("oracle_hand") && meta["oracle_hand"].is_array()) {
+      const auto& hand = meta["oracle_hand"];
+      const size_t m = std::min(hand.size(), labels.states.size());
+      for (size_t t = 0; t < m; ++t) {
+        if (labels.states[t].size() < 3 || hand[t].size() < 3) continue;
+        double d2 = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double d = labels.states[t][static_cast<size_t>(k)] - hand[t][static_cast<size_t>(k)].get<double>();
+          d2 += d * d;
+        }
+        hand_cm_sum += std::sqrt(d2) * 100.0;
+        ++hand_frames;
+      }
+    }
+    return true;
+  }
+
+  ordered_json Json() const {
+    ordered_json out = {{"measured_against", "the generator's recorded actions and hand (record_oracle_actions)"},
+                        {"transitions", transitions}};
+    std::vector<double> rates;
+    double mean = 0;
+    for (int64_t a : agree) {
+      rates.push_back(transitions ? static_cast<double>(a) / static_cast<double>(transitions) : 0.0);
+      mean += rates.back();
+    }
+    out["agreement"] = rates;  // x, y, z, grip
+    out["agreement_mean"] = rates.empty() ? 0.0 : mean / static_cast<double>(rates.size());
+    if (hand_frames > 0) out["hand_error_cm"] = hand_cm_sum / static_cast<double>(hand_frames);
+    return out;
+  }
+};
 
 }  // namespace
 
@@ -201,6 +286,8 @@ Status RunLabelJob(JobContext& context) {
   bool placeholder_states = false;
   int64_t transitions = 0;
   ordered_json demos = ordered_json::array();
+  LabelAccuracy accuracy;
+  bool measured = false;
   Progress progress("label", static_cast<int64_t>(frames.demos().size()), "demos");
   for (const std::string& name : frames.demos()) {
     const std::string where = frames_path.string() + ": " + name;
@@ -219,7 +306,7 @@ Status RunLabelJob(JobContext& context) {
     }
     auto metadata = GeneratorMetadata(records, name);
     if (!metadata.ok()) return metadata.status().WithPrefix("label.records");
-    auto labelled = labeler->Label(video, *metadata);
+    auto labelled = labeler->Label(video, MetadataForLabeler(*metadata, oracle));
     if (!labelled.ok()) return labelled.status().WithPrefix(where + ": " + plugin.name + " Label");
     Labels& labels = *labelled;
     const size_t n = video.frames.size() - 1;
@@ -248,6 +335,7 @@ Status RunLabelJob(JobContext& context) {
       if (!created.ok()) return created.status().WithPrefix("label: creating " + dataset_path.string());
       writer.emplace(std::move(*created));
     }
+    measured = accuracy.Add(*metadata, labels, placeholder_states) || measured;
     Episode episode;
     episode.task = summary.task;
     episode.seed = summary.seed;
@@ -289,6 +377,7 @@ Status RunLabelJob(JobContext& context) {
       {"labelled_states", !placeholder_states},
       {"demos", demos},
       {"transitions", transitions},
+      {"accuracy", measured ? accuracy.Json() : ordered_json(nullptr)},
       {"wall_s", wall_s},
       {"config_hash", config.Hash()}};
   DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("label.json", summary.dump(2) + "\n"));

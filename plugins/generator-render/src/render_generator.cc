@@ -146,8 +146,8 @@ class RenderGenerator final : public VideoGenerator {
   RenderGenerator(HostContext& host, RenderGeneratorConfig config) : host_(host), config_(std::move(config)) {
     if (config_.record_oracle_actions) {
       host_.logger().Warn(
-          "record_oracle_actions is on: executed actions go into the metadata; use this only for an "
-          "oracle ablation");
+          "record_oracle_actions is on: the executed actions and the true hand go into the metadata, for an "
+          "oracle ablation or for measuring labels (`demogen label` gives them to ORACLE labelers only)");
     }
   }
 
