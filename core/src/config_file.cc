@@ -119,6 +119,10 @@ Expected<ConfigDocument> LoadConfigFile(const std::string& path) {
 }
 
 Status ApplyOverride(ConfigDocument* doc, std::string_view assignment) {
+  return ApplyOverride(doc, assignment, "--set " + std::string(assignment));
+}
+
+Status ApplyOverride(ConfigDocument* doc, std::string_view assignment, const std::string& source) {
   auto eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0) {
     return InvalidArgumentError("--set '" + std::string(assignment) +
@@ -158,7 +162,7 @@ Status ApplyOverride(ConfigDocument* doc, std::string_view assignment) {
     t = n->as_table();
   }
   t->insert_or_assign(parts.back(), *holder.get("v"));
-  doc->sources.Set(key, "--set " + std::string(assignment));
+  doc->sources.Set(key, source);
   doc->overrides.emplace_back(assignment);
   return OkStatus();
 }

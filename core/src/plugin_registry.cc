@@ -102,8 +102,31 @@ void PluginRegistry::SetSearchDirs(std::vector<SearchDir> dirs) {
   loaded_all_ = false;
 }
 
+namespace {
+std::mutex& CommandLineMutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<std::string>& CommandLineList() {
+  static auto* dirs = new std::vector<std::string>;
+  return *dirs;
+}
+}  // namespace
+
+void PluginRegistry::SetCommandLineDirs(const std::vector<std::string>& dirs) {
+  std::lock_guard lock(CommandLineMutex());
+  CommandLineList().clear();
+  for (const auto& d : dirs) CommandLineList().push_back(fs::absolute(d).lexically_normal().string());
+}
+
+std::vector<std::string> PluginRegistry::CommandLineDirs() {
+  std::lock_guard lock(CommandLineMutex());
+  return CommandLineList();
+}
+
 std::vector<SearchDir> PluginRegistry::DefaultSearchDirs(const std::vector<std::string>& config_paths) {
   std::vector<SearchDir> dirs;
+  for (const auto& p : CommandLineDirs()) dirs.push_back({p, "--plugin-path"});
   for (const auto& p : config_paths) dirs.push_back({p, "engine.plugin_paths"});
   if (const char* env = std::getenv("DEMOGEN_PLUGIN_PATH")) {
     std::stringstream s(env);
@@ -414,8 +437,8 @@ Expected<const PluginInfo*> PluginRegistry::Find(const std::string& kind, const 
     lines.emplace_back("Fix", found->library_path + " was found and refused: " +
                                   (found->fix.empty() ? "rebuild it against this SDK" : found->fix));
   } else {
-    lines.emplace_back("Fix", "add the plugin's directory to engine.plugin_paths or DEMOGEN_PLUGIN_PATH, or set " +
-                                  kind + ".library to its .so");
+    lines.emplace_back("Fix", "add the plugin's directory with --plugin-path DIR, engine.plugin_paths or "
+                              "DEMOGEN_PLUGIN_PATH, or set " + kind + ".library to its .so");
   }
   return PluginError(StatusCode::kNotFound, kind, "no plugin named '" + name + "'", lines);
 }

@@ -14,6 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 struct Result {
   int code = -1;
@@ -77,6 +78,39 @@ TEST(CliTest, MissingPluginListsSearchedDirectoriesAndAvailablePlugins) {
   EXPECT_THAT(r.output, HasSubstr("[install directory]"));
   EXPECT_THAT(r.output, HasSubstr("Available prompt_expander"));
   EXPECT_THAT(r.output, HasSubstr("fixture.echo"));
+}
+
+// every verb that loads plugins takes --plugin-path, searched first and named as such
+TEST(CliTest, EveryVerbThatLoadsPluginsTakesPluginPath) {
+  for (const char* verb : {"run", "config check", "experiment", "sweep", "experts", "collect", "generate", "train",
+                           "label", "eval", "expand", "plan", "plugins list", "plugins info", "plugins check"}) {
+    Result r = Cli(std::string(verb) + " --help");
+    EXPECT_EQ(r.code, 0) << verb;
+    EXPECT_THAT(r.output, HasSubstr("--plugin-path")) << verb;
+  }
+  // a config that names no plugin directory: the flag finds the plugin
+  std::string file = WriteConfig("nopath.toml", "[prompt_expander]\nplugin = \"fixture.echo\"\n");
+  Result without = Cli("config check " + file);
+  EXPECT_EQ(without.code, 2) << without.output;
+  EXPECT_THAT(without.output, HasSubstr("--plugin-path DIR"));  // the fix names the flag
+  Result with = Cli("config check " + file + " --plugin-path " + kFixtures);
+  EXPECT_EQ(with.code, 0) << with.output;
+  EXPECT_THAT(with.output, HasSubstr("[prompt_expander] fixture.echo 1.2.3"));
+  Result typo = Cli("config check " + file + " --plugin-path " + kFixtures + " --set prompt_expander.plugin=fixture.ehco");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_THAT(typo.output, HasSubstr(kFixtures + "  [--plugin-path]"));
+}
+
+// a verb's flag that sets a config key is what a message about that key names
+TEST(CliTest, MessagesNameTheFlagTheUserTyped) {
+  Result r = Cli("train --policy policy-nonexistent --datasets /nonexistent.hdf5");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--policy policy-nonexistent: "));
+  EXPECT_THAT(r.output, HasSubstr("no plugin named 'policy-nonexistent'"));
+  EXPECT_THAT(r.output, Not(HasSubstr("--set policy_learner.plugin")));
+  Result episodes = Cli("experts --episodes 0");
+  EXPECT_EQ(episodes.code, 2) << episodes.output;
+  EXPECT_THAT(episodes.output, HasSubstr("--episodes 0: experts.episodes"));
 }
 
 TEST(CliTest, PluginsListAndInfo) {

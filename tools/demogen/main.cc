@@ -33,6 +33,9 @@ namespace core = demogen::core;
 
 namespace {
 
+constexpr const char* kPluginPathHelp =
+    "A directory to search for plugins before engine.plugin_paths and DEMOGEN_PLUGIN_PATH (repeatable)";
+
 constexpr int kOk = 0;
 constexpr int kRuntimeError = 1;
 constexpr int kUsageError = 2;
@@ -50,15 +53,11 @@ int ConfigExit(const Status& s) {
   return Fail(s, usage ? kUsageError : kRuntimeError);
 }
 
+// a registry searching the --plugin-path directories, DEMOGEN_PLUGIN_PATH and the install directory
 std::unique_ptr<core::PluginRegistry> MakeRegistry(const std::vector<std::string>& extra_paths) {
+  core::PluginRegistry::SetCommandLineDirs(extra_paths);
   auto registry = std::make_unique<core::PluginRegistry>();
-  std::vector<std::string> abs;
-  for (const auto& p : extra_paths) abs.push_back(fs::absolute(p).lexically_normal().string());
-  auto dirs = core::PluginRegistry::DefaultSearchDirs({});
-  std::vector<core::SearchDir> all;
-  for (const auto& p : abs) all.push_back({p, "--plugin-path"});
-  all.insert(all.end(), dirs.begin(), dirs.end());
-  registry->SetSearchDirs(all);
+  registry->SetSearchDirs(core::PluginRegistry::DefaultSearchDirs({}));
   return registry;
 }
 
@@ -179,12 +178,15 @@ int PluginsCheck(const std::string& target, std::string plugin, const std::strin
 }
 
 // loads FILE with --set overrides and resolves it (plugins found, every table validated)
+// `labels[i]`, when given and not empty, is what the user typed for sets[i] (a verb's flag)
 demogen::Expected<core::RunConfig> Resolve(const std::string& file, const std::vector<std::string>& sets,
-                                           core::PluginRegistry* registry, bool for_run) {
+                                           core::PluginRegistry* registry, bool for_run,
+                                           const std::vector<std::string>& labels = {}) {
   auto doc = core::LoadConfigFile(file);
   if (!doc.ok()) return doc.status();
-  for (const auto& s : sets) {
-    Status applied = core::ApplyOverride(&*doc, s);
+  for (size_t i = 0; i < sets.size(); ++i) {
+    Status applied = i < labels.size() && !labels[i].empty() ? core::ApplyOverride(&*doc, sets[i], labels[i])
+                                                             : core::ApplyOverride(&*doc, sets[i]);
     if (!applied.ok()) return applied;
   }
   return core::ResolveRunConfigForJob(std::move(*doc), registry, for_run);
@@ -202,9 +204,10 @@ int ConfigCheck(const std::string& file, const std::vector<std::string>& sets) {
   return kOk;
 }
 
-int Run(const std::string& file, const std::vector<std::string>& sets, const std::string& out) {
+int Run(const std::string& file, const std::vector<std::string>& sets, const std::string& out,
+        const std::vector<std::string>& labels = {}) {
   core::PluginRegistry registry;
-  auto run = Resolve(file, sets, &registry, /*for_run=*/true);
+  auto run = Resolve(file, sets, &registry, /*for_run=*/true, labels);
   if (!run.ok()) return ConfigExit(run.status());
   core::InitLogging(run->log_level);
   Status s = core::RunJob(*run, registry, out);
@@ -250,12 +253,14 @@ struct VerbState {
   std::vector<std::string> values;  // one per job flag
   std::vector<std::string> sets;
   std::string out;
+  std::vector<std::string> plugin_paths;
 };
 
 int RunVerb(const VerbState& v) {
   std::string file = v.base_config.empty() ? (fs::path(core::ConfigsDir()) / v.job->default_config).string()
                                            : v.base_config;
   std::vector<std::string> sets = {"run.job=\"" + v.job->name + "\""};
+  std::vector<std::string> labels = {"demogen " + v.job->name};
   for (size_t i = 0; i < v.job->flags.size(); ++i) {
     const core::JobFlag& f = v.job->flags[i];
     if (v.values[i].empty()) continue;
@@ -266,9 +271,12 @@ int RunVerb(const VerbState& v) {
       value = TomlArray(value);
     }
     sets.push_back(f.key + "=" + value);
+    // messages about this key name the flag the user typed, not the override it became
+    labels.push_back(f.positional ? "\"" + v.values[i] + "\"" : f.toggle ? "--" + f.name : "--" + f.name + " " + v.values[i]);
   }
   sets.insert(sets.end(), v.sets.begin(), v.sets.end());
-  return Run(file, sets, v.out);
+  core::PluginRegistry::SetCommandLineDirs(v.plugin_paths);
+  return Run(file, sets, v.out, labels);
 }
 
 void AddJobVerbs(CLI::App& app, std::vector<std::unique_ptr<VerbState>>* states, int* result) {
@@ -292,6 +300,7 @@ void AddJobVerbs(CLI::App& app, std::vector<std::unique_ptr<VerbState>>* states,
                      "Start from this run config instead of configs/" + job->default_config);
     verb->add_option("--set", state->sets, "Override a value: dotted.key=value (repeatable)");
     verb->add_option("--out", state->out, "Run directory to use instead of runs/<name>-<time>");
+    verb->add_option("--plugin-path", state->plugin_paths, kPluginPathHelp);
     VerbState* raw = state.get();
     verb->callback([raw, result] { *result = RunVerb(*raw); });
     states->push_back(std::move(state));
@@ -307,17 +316,26 @@ struct SentenceArgs {
   bool json = false;
   std::string base_config;
   std::vector<std::string> sets;
+  std::vector<std::string> plugin_paths;
 };
 
 // expands (and with `plan`, plans) a sentence with the generate job's config; no run directory
 int ExpandOrPlan(const SentenceArgs& a, bool plan) {
   std::string file = a.base_config.empty() ? (fs::path(core::ConfigsDir()) / "generate.toml").string() : a.base_config;
   std::vector<std::string> sets = {"run.job=\"generate\""};
-  if (!a.expander.empty()) sets.push_back("prompt_expander.plugin=" + TomlString(a.expander));
-  if (!a.examples.empty()) sets.push_back("generate.examples=" + TomlArray(a.examples));
+  std::vector<std::string> labels = {plan ? "demogen plan" : "demogen expand"};
+  if (!a.expander.empty()) {
+    sets.push_back("prompt_expander.plugin=" + TomlString(a.expander));
+    labels.push_back("--expander " + a.expander);
+  }
+  if (!a.examples.empty()) {
+    sets.push_back("generate.examples=" + TomlArray(a.examples));
+    labels.push_back("--examples " + a.examples);
+  }
   sets.insert(sets.end(), a.sets.begin(), a.sets.end());
+  core::PluginRegistry::SetCommandLineDirs(a.plugin_paths);
   core::PluginRegistry registry;
-  auto run = Resolve(file, sets, &registry, /*for_run=*/true);
+  auto run = Resolve(file, sets, &registry, /*for_run=*/true, labels);
   if (!run.ok()) return ConfigExit(run.status());
   core::InitLogging(run->log_level);
   auto exit_code = [](const Status& s) {
@@ -346,6 +364,7 @@ void AddSentenceVerbs(CLI::App& app, SentenceArgs* args, int* result) {
     verb->add_flag("--json", args->json, "Print JSON");
     verb->add_option("--config", args->base_config, "Start from this run config instead of configs/generate.toml");
     verb->add_option("--set", args->sets, "Override a value: dotted.key=value (repeatable)");
+    verb->add_option("--plugin-path", args->plugin_paths, kPluginPathHelp);
   };
   auto* expand = app.add_subcommand("expand", "Expand a task sentence: emphasised text, objects, actions, context, task");
   common(expand);
@@ -405,7 +424,11 @@ int main(int argc, char** argv) {
   auto* ccheck = config->add_subcommand("check", "Validate a run config (and the plugins it names); runs nothing");
   ccheck->add_option("file", config_file, "Run config (TOML)")->required();
   ccheck->add_option("--set", sets, "Override a value: dotted.key=value (repeatable)");
-  ccheck->callback([&] { result = ConfigCheck(config_file, sets); });
+  ccheck->add_option("--plugin-path", plugin_paths, kPluginPathHelp);
+  ccheck->callback([&] {
+    core::PluginRegistry::SetCommandLineDirs(plugin_paths);
+    result = ConfigCheck(config_file, sets);
+  });
 
   // run
   std::string out_dir;
@@ -413,7 +436,11 @@ int main(int argc, char** argv) {
   run->add_option("file", config_file, "Run config (TOML)")->required();
   run->add_option("--set", sets, "Override a value: dotted.key=value (repeatable)");
   run->add_option("--out", out_dir, "Run directory to use instead of runs/<name>-<time>");
-  run->callback([&] { result = Run(config_file, sets, out_dir); });
+  run->add_option("--plugin-path", plugin_paths, kPluginPathHelp);
+  run->callback([&] {
+    core::PluginRegistry::SetCommandLineDirs(plugin_paths);
+    result = Run(config_file, sets, out_dir);
+  });
 
   // the paper's experiment: `demogen run FILE` with run.job = "experiment"
   auto* experiment = app.add_subcommand(
@@ -422,7 +449,9 @@ int main(int argc, char** argv) {
   experiment->add_option("file", config_file, "Experiment config (TOML)")->required();
   experiment->add_option("--set", sets, "Override a value: dotted.key=value (repeatable)");
   experiment->add_option("--out", out_dir, "Run directory to use instead of runs/<name>-<time>");
+  experiment->add_option("--plugin-path", plugin_paths, kPluginPathHelp);
   experiment->callback([&] {
+    core::PluginRegistry::SetCommandLineDirs(plugin_paths);
     std::vector<std::string> all = {"run.job=\"experiment\""};
     all.insert(all.end(), sets.begin(), sets.end());
     result = Run(config_file, all, out_dir);
@@ -445,7 +474,9 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   sweep->add_option("--set", sweep_options.sets, "Override a value in every point: dotted.key=value (repeatable)");
   sweep->add_option("--out", sweep_options.out, "Sweep folder to use instead of runs/sweep-<name>-<time>");
+  sweep->add_option("--plugin-path", plugin_paths, kPluginPathHelp);
   sweep->callback([&] {
+    core::PluginRegistry::SetCommandLineDirs(plugin_paths);
     for (const auto& text : axis_texts) {
       auto axis = core::ParseSweepAxis(text);
       if (!axis.ok()) {

@@ -45,6 +45,7 @@
 #include "demogen/core/config_file.h"
 #include "demogen/core/logging.h"
 #include "demogen/core/paths.h"
+#include "demogen/core/plugin_registry.h"
 #include "demogen/core/text.h"
 #include "demogen/dynamics_labeler.h"
 #include "demogen/plugin_abi.h"
@@ -203,7 +204,10 @@ Stage BaseStage(const RunConfig& experiment, const std::string& job, const std::
   stage.job = job;
   stage.doc.insert_or_assign("name", job);
   toml::table engine = *root.get_as<toml::table>("engine");
-  engine.insert_or_assign("plugin_paths", StringArray(experiment.plugin_paths));
+  // the command line's --plugin-path directories first, as this process searched them
+  std::vector<std::string> paths = PluginRegistry::CommandLineDirs();
+  paths.insert(paths.end(), experiment.plugin_paths.begin(), experiment.plugin_paths.end());
+  engine.insert_or_assign("plugin_paths", StringArray(paths));
   stage.doc.insert_or_assign("engine", std::move(engine));
   stage.doc.insert_or_assign("run", toml::table{{"job", job}});
   for (const auto& kind : kinds) {

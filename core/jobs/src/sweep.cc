@@ -47,6 +47,7 @@ std::string Describe(const SweepOptions& options, const Point& p) {
 std::vector<std::string> ExperimentArgs(const std::string& demogen, const SweepOptions& options, const Point& p) {
   std::vector<std::string> args = {demogen, "experiment", fs::absolute(p.file).string()};
   for (const auto& s : p.sets) args.insert(args.end(), {"--set", s});
+  for (const auto& d : PluginRegistry::CommandLineDirs()) args.insert(args.end(), {"--plugin-path", d});
   args.insert(args.end(), {"--out", p.dir.string()});
   return args;
 }

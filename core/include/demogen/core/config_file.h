@@ -49,6 +49,9 @@ Expected<ConfigDocument> LoadConfigText(std::string_view text, const std::string
 /// Applies one `dotted.key=value` override. The value is read as a TOML value (numbers,
 /// booleans, strings in quotes, arrays); anything that does not parse is taken as a string.
 Status ApplyOverride(ConfigDocument* doc, std::string_view assignment);
+/// The same, recording the key as set by `source` (e.g. "--policy policy-bc": the flag a
+/// verb translated into this override), so that messages name what the user typed.
+Status ApplyOverride(ConfigDocument* doc, std::string_view assignment, const std::string& source);
 
 /// Deep-merges `overlay` into `base` (tables merge, everything else is replaced).
 void MergeInto(toml::table* base, const toml::table& overlay);

@@ -80,9 +80,15 @@ class PluginRegistry {
   void SetSearchDirs(std::vector<SearchDir> dirs);
   const std::vector<SearchDir>& search_dirs() const { return dirs_; }
 
-  /// The default search directories: `config_paths` (already absolute), DEMOGEN_PLUGIN_PATH,
-  /// then the install directory next to the running executable.
+  /// The default search directories: the command line's --plugin-path directories, then
+  /// `config_paths` (already absolute), DEMOGEN_PLUGIN_PATH, then the install directory next
+  /// to the running executable.
   static std::vector<SearchDir> DefaultSearchDirs(const std::vector<std::string>& config_paths);
+
+  /// The directories of the command line's --plugin-path flags (made absolute), searched
+  /// before everything else by every registry of this process. Set once, by the CLI.
+  static void SetCommandLineDirs(const std::vector<std::string>& dirs);
+  static std::vector<std::string> CommandLineDirs();
 
   /// Opens one library and registers its plugins. Returns the plugins it added; a library
   /// that fails a check returns FailedPrecondition/Unavailable/NotFound with the block
