@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -103,6 +104,50 @@ void PluginRegistry::SetSearchDirs(std::vector<SearchDir> dirs) {
 }
 
 namespace {
+// "gcc;libstdc++;cxx11abi=1;cxx=202002;sdk-abi=1" -> its fields
+std::vector<std::string> ToolchainFields(const std::string& fingerprint) {
+  std::vector<std::string> out;
+  std::stringstream s(fingerprint);
+  for (std::string f; std::getline(s, f, ';');) out.push_back(f);
+  return out;
+}
+
+// what to change so that a plugin's toolchain matches the host's, setting by setting
+std::string ToolchainFix(const std::string& plugin, const std::string& host) {
+  auto p = ToolchainFields(plugin), h = ToolchainFields(host);
+  std::vector<std::string> fixes;
+  auto value = [](const std::vector<std::string>& fields, const std::string& key) -> std::string {
+    for (const auto& f : fields) {
+      if (f.rfind(key + "=", 0) != 0) continue;
+      std::string v = f.substr(key.size() + 1);  // "202002L", "1u": the literal's suffix is not the value
+      while (!v.empty() && std::isalpha(static_cast<unsigned char>(v.back()))) v.pop_back();
+      return v;
+    }
+    return "";
+  };
+  if (!p.empty() && !h.empty() && p[0] != h[0]) {
+    fixes.push_back("compiler " + p[0] + " -> " + h[0] + " (configure with -DCMAKE_CXX_COMPILER=" +
+                    (h[0] == "gcc" ? "g++" : h[0] == "clang" ? "clang++" : h[0]) + ")");
+  }
+  const std::string pc = value(p, "cxx"), hc = value(h, "cxx");
+  if (pc != hc) {
+    auto standard = [](const std::string& v) {
+      return v == "201703" ? "17" : v == "202002" ? "20" : v == "202302" ? "23" : v == "201402" ? "14" : v;
+    };
+    fixes.push_back("C++ standard " + std::string(standard(pc)) + " -> " + standard(hc) + " (set CMAKE_CXX_STANDARD " +
+                    standard(hc) + "; demogen_add_plugin sets the engine's)");
+  }
+  const std::string pl = p.size() > 1 ? p[1] : "", hl = h.size() > 1 ? h[1] : "";
+  const std::string pa = value(p, "cxx11abi"), ha = value(h, "cxx11abi");
+  if (pl != hl) {
+    fixes.push_back("standard library " + pl + " -> " + hl + (hl == "libstdc++" ? " (no -stdlib=libc++)" : ""));
+  } else if (pa != ha) fixes.push_back("_GLIBCXX_USE_CXX11_ABI " + pa + " -> " + ha + " (define _GLIBCXX_USE_CXX11_ABI=" + ha + ")");
+  const std::string ps = value(p, "sdk-abi"), hs = value(h, "sdk-abi");
+  if (ps != hs) fixes.push_back("SDK ABI " + ps + " -> " + hs + " (rebuild against this SDK)");
+  if (fixes.empty()) return "build the plugin with the same compiler, standard library and C++ standard as the engine";
+  return "rebuild with " + Join(fixes, "; ");
+}
+
 std::mutex& CommandLineMutex() {
   static std::mutex m;
   return m;
@@ -259,8 +304,7 @@ Status PluginRegistry::CheckAndRegister(const std::string& path, const std::stri
   }
   // 6. toolchain fingerprint
   if (info->toolchain == nullptr || HostToolchain() != info->toolchain) {
-    return fail("built with an incompatible toolchain",
-                "build the plugin with the same compiler, standard library and C++ standard as the engine",
+    return fail("built with an incompatible toolchain", ToolchainFix(info->toolchain ? info->toolchain : "", HostToolchain()),
                 {{"Plugin toolchain", info->toolchain ? info->toolchain : "(none)"}, {"Host toolchain", HostToolchain()}});
   }
 

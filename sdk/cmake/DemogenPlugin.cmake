@@ -4,7 +4,10 @@
 #   demogen_add_plugin(<target> SOURCES <files...> [LINK <libs...>] [NO_INSTALL])
 #     A MODULE library lib<target>.so linked against demogen::sdk, with hidden visibility and a
 #     version script that exports only the plugin entry symbol; installed to
-#     <prefix>/lib/demogen/plugins unless NO_INSTALL.
+#     <prefix>/lib/demogen/plugins unless NO_INSTALL. It is built with the host's C++
+#     standard (no extensions), a setting the host's toolchain fingerprint checks, so a
+#     default build is not refused for it; a compiler other than the
+#     host's is warned about at configure time (the host refuses it at load).
 #
 #   demogen_add_plugin_conformance_test(TARGET <target> PLUGIN <name> [CONFIG <file.toml>]
 #                                       [LABELS <labels...>] [TIMEOUT <seconds>])
@@ -22,7 +25,19 @@ function(demogen_add_plugin target)
   target_link_libraries(${target} PRIVATE demogen::sdk ${ARG_LINK})
   set(_script ${CMAKE_CURRENT_BINARY_DIR}/${target}.exports.map)
   file(WRITE ${_script} "{\n  global: demogen_plugin_entry_v1;\n  local: *;\n};\n")
+  if(NOT DEFINED DEMOGEN_HOST_CXX_STANDARD)  # in the engine's own tree
+    set(DEMOGEN_HOST_CXX_STANDARD ${CMAKE_CXX_STANDARD})
+    set(DEMOGEN_HOST_CXX_COMPILER_ID ${CMAKE_CXX_COMPILER_ID})
+  endif()
+  if(DEMOGEN_HOST_CXX_COMPILER_ID AND NOT CMAKE_CXX_COMPILER_ID STREQUAL DEMOGEN_HOST_CXX_COMPILER_ID)
+    message(WARNING "demogen_add_plugin(${target}): the engine was built with ${DEMOGEN_HOST_CXX_COMPILER_ID} and "
+                    "this plugin with ${CMAKE_CXX_COMPILER_ID}; the engine refuses a plugin of another toolchain. "
+                    "Configure with -DCMAKE_CXX_COMPILER=<the ${DEMOGEN_HOST_CXX_COMPILER_ID} compiler>.")
+  endif()
   set_target_properties(${target} PROPERTIES
+    CXX_STANDARD ${DEMOGEN_HOST_CXX_STANDARD}
+    CXX_STANDARD_REQUIRED ON
+    CXX_EXTENSIONS OFF
     CXX_VISIBILITY_PRESET hidden
     C_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON

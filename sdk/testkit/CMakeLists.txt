@@ -24,6 +24,8 @@ set_target_properties(demogen-plugin-check PROPERTIES INSTALL_RPATH "$ORIGIN/../
 set_target_properties(demogen-plugin-check PROPERTIES EXPORT_NAME plugin-check)
 add_executable(demogen::plugin-check ALIAS demogen-plugin-check)
 
-install(TARGETS demogen_testkit EXPORT demogenTargets OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/demogen/testkit)
+# the testkit (GoogleTest) is its own export set: find_package(demogen COMPONENTS testkit)
+install(TARGETS demogen_testkit EXPORT demogenTestkitTargets OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/demogen/testkit)
 install(TARGETS demogen-plugin-check EXPORT demogenTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT demogenTestkitTargets NAMESPACE demogen:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demogen)

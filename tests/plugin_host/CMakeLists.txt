@@ -19,7 +19,7 @@ fixture_plugin(fixture-abi-minor SOURCES fixtures/handwritten.cc DEFINES FIXTURE
 fixture_plugin(fixture-sdk-minor SOURCES fixtures/handwritten.cc DEFINES FIXTURE_SDK_VERSION="0.99.0")
 fixture_plugin(fixture-sdk-major SOURCES fixtures/handwritten.cc DEFINES FIXTURE_SDK_VERSION="7.0.0")
 fixture_plugin(fixture-kind-version SOURCES fixtures/handwritten.cc DEFINES FIXTURE_KIND_VERSION=99)
-fixture_plugin(fixture-fingerprint SOURCES fixtures/handwritten.cc DEFINES FIXTURE_TOOLCHAIN="clang-libc++-cxx17")
+fixture_plugin(fixture-fingerprint SOURCES fixtures/handwritten.cc DEFINES FIXTURE_FOREIGN_TOOLCHAIN=1)
 # the entry symbol exists under another name: the version script must export it too
 fixture_plugin(fixture-no-entry SOURCES fixtures/handwritten.cc DEFINES FIXTURE_ENTRY_NAME=demogen_plugin_entry_v0)
 add_library(fixture-not-a-plugin SHARED fixtures/not_a_plugin.cc)

@@ -72,6 +72,17 @@ INSTANTIATE_TEST_SUITE_P(
       return n;
     });
 
+// the toolchain refusal says which setting differs and the value to build with
+TEST(PluginRegistryTest, AToolchainRefusalNamesTheSettingAndTheValue) {
+  PluginRegistry registry;
+  auto loaded = registry.LoadLibrary(Fixture("fixture-fingerprint"));
+  ASSERT_FALSE(loaded.ok());
+  const std::string m = loaded.status().message();
+  EXPECT_THAT(m, HasSubstr("C++ standard 17 -> 20 (set CMAKE_CXX_STANDARD 20"));
+  EXPECT_THAT(m, HasSubstr("compiler clang -> gcc (configure with -DCMAKE_CXX_COMPILER=g++)"));
+  EXPECT_THAT(m, Not(HasSubstr("SDK ABI")));  // what agrees is not listed
+}
+
 TEST(PluginRegistryTest, RejectsAWrongKindInterfaceVersionPerPlugin) {
   PluginRegistry registry;
   auto loaded = registry.LoadLibrary(Fixture("fixture-kind-version"));

@@ -9,6 +9,30 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
+# the plain package needs no GoogleTest; the testkit component brings it
+! grep -q "GTest" "$work/prefix/lib/cmake/demogen/demogenTargets.cmake" \
+  || { echo "demogenTargets.cmake references GTest: find_package(demogen) would need it"; exit 1; }
+mkdir -p "$work/probe"
+cat > "$work/probe/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.25)
+project(probe LANGUAGES CXX)
+find_package(demogen REQUIRED)
+if(TARGET demogen::testkit OR demogen_testkit_FOUND)
+  message(FATAL_ERROR "demogen::testkit without COMPONENTS testkit")
+endif()
+if(NOT TARGET demogen::sdk OR NOT TARGET demogen::plugin-check)
+  message(FATAL_ERROR "find_package(demogen) gave no demogen::sdk / demogen::plugin-check")
+endif()
+find_package(demogen REQUIRED COMPONENTS testkit)
+if(NOT TARGET demogen::testkit)
+  message(FATAL_ERROR "COMPONENTS testkit gave no demogen::testkit")
+endif()
+message(STATUS "probe: C++ standard of plugins ${DEMOGEN_HOST_CXX_STANDARD}")
+CMAKE
+cmake -S "$work/probe" -B "$work/probe/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/probe.log" 2>&1 \
+  || { cat "$work/probe.log"; exit 1; }
+grep -q "probe: C++ standard of plugins 20" "$work/probe.log" || { cat "$work/probe.log"; exit 1; }
+
 cp -r "$source_dir/sdk/template" "$work/plugin"
 cmake -S "$work/plugin" -B "$work/plugin/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" \
   || { cat "$work/configure.log"; exit 1; }

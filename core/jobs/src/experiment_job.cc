@@ -469,6 +469,7 @@ std::string ReportMarkdown(const ordered_json& results) {
     md << "| task | set | generated demos accomplished | expert only | 95% | expert + generated | 95% |\n";
     md << "|---|---|---|---|---|---|---|\n";
     for (const char* set : {"zero_shot", "few_shot"}) {
+      if (!Find(split, kExpertOnly, set) && !Find(split, kGenerated, set)) continue;  // not evaluated
       for (const auto& task : split[std::string(set) + "_tasks"]) {
         const std::string name = task.get<std::string>();
         std::string generated = "–";

@@ -55,8 +55,9 @@ class DEMOGEN_API DynamicsLabeler {
   /// camera), naming the episode; INVALID_ARGUMENT for an empty source.
   virtual Status Train(const EpisodeSource& episodes, const EpisodeSource* validation, TrainingMonitor& monitor) = 0;
 
-  /// Labels one video. `metadata_json` is the generator's metadata for it ("" when none):
-  /// an oracle labeler reads recorded actions from it, a learned one ignores it.
+  /// Labels one video. `metadata_json` is the generator's metadata for it ("" when none): an
+  /// ORACLE labeler reads recorded actions from it; a learned labeler is given it without the
+  /// generator's ground truth (the label job removes every "oracle_*" key).
   /// InvalidArgument for an empty video or frames of the wrong size. Returns one state per
   /// frame (any width, the same for every frame; the label job writes it as obs) and one
   /// 4-D action per transition, [dx, dy, dz, grip] in [-1, 1].

@@ -41,6 +41,24 @@ struct PlanningKnowledge {
 };
 
 /// Expands a task sentence into emphasised keywords and plans the gripper's motion.
+///
+/// Contract (what the host relies on; the conformance kit checks what it can):
+/// - States: created -> Learn (the host always calls it first, and again for another fold)
+///   -> any number of Expand and Plan calls. Expand and Plan never depend on an earlier
+///   Expand or Plan (each sentence and scene stands alone), only on what Learn gave.
+/// - Errors are returned, never thrown (the host catches an escaping exception and reports it
+///   as INTERNAL naming the plugin and the method, but that is a bug). INVALID_ARGUMENT for
+///   input wrong in itself (the CLI exits 2: bad usage), FAILED_PRECONDITION for a call the
+///   object's state does not allow (also exit 2), anything else exits 1 (a failure while
+///   running). Every message names what was wrong and, where there is one, the fix.
+///   UNAVAILABLE for a service that cannot be reached (an LLM endpoint), naming its URL.
+/// - Zero-shot: a sentence of a task that is not among `knowledge.examples` (the product's
+///   point) is expanded and planned like any other; it is refused only when no plan can be
+///   made, with the reason (what cannot be placed). The expander never reads a zero-shot
+///   task's plan, expert or success test: the host does not give them.
+/// - ExpandedPrompt::task names a task of `knowledge.tasks` the sentence matches (the host
+///   refuses a name that is not one); objects and actions are words of the sentence.
+/// - Threading: one object from one thread at a time.
 class DEMOGEN_API PromptExpander {
  public:
   static constexpr std::string_view kKind = "prompt_expander";
@@ -58,8 +76,10 @@ class DEMOGEN_API PromptExpander {
   /// sentence names nothing the expander knows.
   virtual Expected<ExpandedPrompt> Expand(const std::string& instruction) = 0;
 
-  /// Plans a motion for `prompt` in `scene` (what a VLM would see of it). InvalidArgument
-  /// with a reason when no valid plan exists.
+  /// Plans a motion for `prompt` in `scene` (what a VLM would see of it: the scene of this
+  /// episode, its layout applied, with the goal marker where the task puts it). The plan's
+  /// steps are in the vocabulary of demogen/plan.h, relative to the scene's entities.
+  /// InvalidArgument with a reason when no valid plan exists.
   virtual Expected<MotionPlan> Plan(const ExpandedPrompt& prompt, const Scene& scene) = 0;
 
  protected:

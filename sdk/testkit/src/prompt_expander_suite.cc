@@ -89,7 +89,8 @@ TEST_P(PromptExpanderConformance, LearnedTasksAreTheOnlyTasksAnExpansionNames) {
   Status learned = expander->Learn(SmallVocabulary());
   ExpectNotThrown(learned, "Learn");
   ASSERT_TRUE(learned.ok()) << "Learn refused a plain vocabulary: " << learned.ToString();
-  ASSERT_TRUE(expander->Learn(SmallVocabulary()).ok()) << "Learn must accept being called again";
+  ASSERT_TRUE(expander->Learn(SmallVocabulary()).ok())
+      << "contract (demogen/prompt_expander.h, States): Learn is called again for another fold and must accept it";
   auto result = expander->Expand("open the door");
   if (!result.ok() && result.status().code() == StatusCode::kUnavailable) {
     GTEST_SKIP() << "no server for a network plugin: " << result.status().ToString();
@@ -98,7 +99,8 @@ TEST_P(PromptExpanderConformance, LearnedTasksAreTheOnlyTasksAnExpansionNames) {
   if (result.ok()) {
     EXPECT_EQ(result->instruction, "open the door");
     EXPECT_TRUE(result->task.empty() || result->task == "door-open" || result->task == "drawer-close")
-        << "Expand named task '" << result->task << "', which the host never taught it";
+        << "contract (demogen/prompt_expander.h): ExpandedPrompt::task names a task of knowledge.tasks; Expand named '"
+        << result->task << "', which the host never taught it";
   }
 }
 
@@ -116,8 +118,9 @@ TEST_P(PromptExpanderConformance, DeterministicExpandersRepeatThemselves) {
   ExpectNotThrown(first.status(), "Expand");
   auto again = a->Expand(instruction);
   auto other = b->Expand(instruction);
-  ASSERT_EQ(first.ok(), again.ok());
-  ASSERT_EQ(first.ok(), other.ok());
+  ASSERT_EQ(first.ok(), again.ok())
+      << "contract (demogen/prompt_expander.h, States): Expand never depends on an earlier Expand";
+  ASSERT_EQ(first.ok(), other.ok()) << "a DETERMINISTIC expander gave two instances different answers";
   if (!first.ok()) {
     EXPECT_EQ(first.status().code(), again.status().code());
     return;
@@ -128,7 +131,7 @@ TEST_P(PromptExpanderConformance, DeterministicExpandersRepeatThemselves) {
     EXPECT_EQ(first->objects, r->objects);
     EXPECT_EQ(first->actions, r->actions);
     EXPECT_EQ(first->context, r->context);
-    EXPECT_EQ(first->task, r->task);
+    EXPECT_EQ(first->task, r->task) << "a DETERMINISTIC expander matched the same sentence to two tasks";
   }
 }
 

@@ -53,9 +53,11 @@ TEST_P(SimulatorConformance, BuildsAndResetsEveryShippedTask) {
     auto task = Suite().Find(name);
     ASSERT_TRUE(task.ok());
     auto env = TaskEnv::Create(*sim, **task);
-    ASSERT_TRUE(env.ok()) << name << ": " << env.status().ToString();
+    ASSERT_TRUE(env.ok()) << "contract (demogen/simulator.h): every scene of the suite builds; " << name << ": "
+                          << env.status().ToString();
     auto obs = env->Reset(7);
-    ASSERT_TRUE(obs.ok()) << name << ": " << obs.status().ToString();
+    ASSERT_TRUE(obs.ok()) << "contract (demogen/simulator.h): a built scene resets; " << name << ": "
+                          << obs.status().ToString();
   }
 }
 
@@ -72,12 +74,15 @@ TEST_P(SimulatorConformance, ResetAndStepAreDeterministicUnderASeed) {
     auto oa = ea->Reset(3);
     auto ob = eb->Reset(3);
     ASSERT_TRUE(oa.ok() && ob.ok());
-    EXPECT_EQ(*oa, *ob) << name << ": reset observations differ";
+    EXPECT_EQ(*oa, *ob) << "contract (demogen/simulator.h, Determinism): two instances reset with one layout differ; "
+                        << name;
     for (int t = 0; t < 60; ++t) {
       auto sa = ea->Step(ActionAt(t));
       auto sb = eb->Step(ActionAt(t));
       ASSERT_TRUE(sa.ok() && sb.ok());
-      ASSERT_EQ(sa->observation, sb->observation) << name << ": observations differ at step " << t;
+      ASSERT_EQ(sa->observation, sb->observation)
+          << "contract (demogen/simulator.h, Determinism): the same steps gave different observations; " << name
+          << " at step " << t;
     }
     // a different seed gives a different layout
     auto oc = ea->Reset(4);
@@ -133,13 +138,15 @@ TEST_P(SimulatorConformance, SaveAndRestoreStateRoundTrips) {
     ASSERT_TRUE(sim->Step(hold).ok());
     auto r = sim->Read();
     ASSERT_TRUE(r.ok());
-    EXPECT_EQ(r->hand, first[t].hand) << "step " << t;
+    EXPECT_EQ(r->hand, first[t].hand)
+        << "contract (demogen/simulator.h, SaveState): Step after RestoreState did not continue as before, step " << t;
     EXPECT_EQ(r->joints, first[t].joints) << "step " << t;
     EXPECT_EQ(r->sites, first[t].sites) << "step " << t;
   }
   SimState foreign = *saved;
   foreign.backend = "some-other-backend";
-  EXPECT_FALSE(sim->RestoreState(foreign).ok());
+  EXPECT_FALSE(sim->RestoreState(foreign).ok())
+      << "contract (demogen/simulator.h, SaveState): a state saved by another backend must be refused";
 }
 
 TEST_P(SimulatorConformance, RendersTheRequestedSize) {
@@ -169,14 +176,16 @@ TEST_P(SimulatorConformance, BadCallsAreErrorsNotCrashes) {
   auto sim = Make();
   ASSERT_TRUE(sim);
   Status early = sim->Step({{0, 0.6, 0.2}, 0});
-  EXPECT_EQ(early.code(), StatusCode::kFailedPrecondition) << early.ToString();
+  EXPECT_EQ(early.code(), StatusCode::kFailedPrecondition)
+      << "contract (demogen/simulator.h, States): Step before Reset is FAILED_PRECONDITION; got " << early.ToString();
   auto task = Suite().Find("reach");
   ASSERT_TRUE(task.ok()) << task.status().ToString();
   auto env = TaskEnv::Create(*sim, **task);
   ASSERT_TRUE(env.ok());
   ASSERT_TRUE(env->Reset(0).ok());
   Status nan = sim->Step({{NAN, 0.6, 0.2}, 0});
-  EXPECT_EQ(nan.code(), StatusCode::kInvalidArgument) << nan.ToString();
+  EXPECT_EQ(nan.code(), StatusCode::kInvalidArgument)
+      << "contract (demogen/simulator.h): a non-finite control is INVALID_ARGUMENT; got " << nan.ToString();
   Scene broken;
   Body orphan;
   orphan.name = "orphan";

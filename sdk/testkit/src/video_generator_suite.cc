@@ -122,15 +122,25 @@ TEST_P(VideoGeneratorConformance, FramesRespectTheRequest) {
   auto demo = gen->Generate(request_);
   ASSERT_TRUE(demo.ok()) << demo.status().ToString();
   const size_t most = std::max<size_t>(request_.max_frames, kPlanSteps + 1);
-  ASSERT_FALSE(demo->video.frames.empty()) << "no frames";
+  ASSERT_GE(demo->video.frames.size(), 2u)
+      << "contract (demogen/video_generator.h, Frames): a demo has at least 2 frames, one transition to label";
+  ASSERT_TRUE(demo->video.camera.has_value())
+      << "contract (demogen/video_generator.h, Frames): video.camera must be the camera the frames were made with "
+         "(a labeler lifts pixels to 3-D with it)";
+  EXPECT_EQ(demo->video.camera->width, request_.camera.width)
+      << "contract (demogen/video_generator.h, Frames): video.camera is the request's camera";
+  EXPECT_EQ(demo->video.camera->height, request_.camera.height)
+      << "contract (demogen/video_generator.h, Frames): video.camera is the request's camera";
   EXPECT_LE(demo->video.frames.size(), most)
       << "more frames than the sampled clip (" << request_.max_frames << ") or one per control step ("
       << kPlanSteps + 1 << ")";
   EXPECT_GT(demo->video.fps, 0);
   for (size_t i = 0; i < demo->video.frames.size(); ++i) {
     const Image& f = demo->video.frames[i];
-    ASSERT_EQ(f.width, request_.camera.width) << "frame " << i;
-    ASSERT_EQ(f.height, request_.camera.height) << "frame " << i;
+    ASSERT_EQ(f.width, request_.camera.width)
+        << "contract (demogen/video_generator.h, Frames): frame " << i << " is not request.camera.width wide";
+    ASSERT_EQ(f.height, request_.camera.height)
+        << "contract (demogen/video_generator.h, Frames): frame " << i << " is not request.camera.height high";
     ASSERT_EQ(f.pixels.size(), static_cast<size_t>(f.width) * f.height * f.channels) << "frame " << i;
     ASSERT_TRUE(std::any_of(f.pixels.begin(), f.pixels.end(), [](uint8_t p) { return p != 0; }))
         << "frame " << i << " is all black";
@@ -153,7 +163,8 @@ TEST_P(VideoGeneratorConformance, DeterministicPluginsRepeatThemselves) {
   ASSERT_TRUE(a.ok() && b.ok()) << a.status().ToString() << " / " << b.status().ToString();
   ASSERT_EQ(a->video.frames.size(), b->video.frames.size());
   for (size_t i = 0; i < a->video.frames.size(); ++i) {
-    ASSERT_EQ(a->video.frames[i].pixels, b->video.frames[i].pixels) << "frame " << i << " differs";
+    ASSERT_EQ(a->video.frames[i].pixels, b->video.frames[i].pixels)
+        << "contract (demogen/video_generator.h, Determinism): the same request gave a different frame " << i;
   }
   ASSERT_EQ(a->pose_video.frames.size(), b->pose_video.frames.size());
   for (size_t i = 0; i < a->pose_video.frames.size(); ++i) {
