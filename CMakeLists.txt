@@ -71,4 +71,5 @@ install(FILES ${CMAKE_BINARY_DIR}/demogenConfig.cmake ${CMAKE_BINARY_DIR}/demoge
   sdk/cmake/DemogenPlugin.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demogen)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demogen/configs)
+install(DIRECTORY sdk/templates/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demogen/templates)
 install(EXPORT demogenTargets NAMESPACE demogen:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demogen)

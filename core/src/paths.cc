@@ -26,4 +26,14 @@ std::string ConfigsDir() {
   return (fs::path(DEMOGEN_SOURCE_DIR) / "configs").string();
 }
 
+std::string TemplatesDir() {
+  if (const char* env = std::getenv("DEMOGEN_DATA_DIR"); env != nullptr && *env != '\0') {
+    return (fs::path(env) / "templates").string();
+  }
+  fs::path installed = fs::path(ExecutableDir()).parent_path() / "share" / "demogen" / "templates";
+  std::error_code ec;
+  if (fs::is_directory(installed, ec)) return installed.string();
+  return (fs::path(DEMOGEN_SOURCE_DIR) / "sdk" / "templates").string();
+}
+
 }  // namespace demogen::core

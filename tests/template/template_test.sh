@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the engine into a temporary prefix, builds sdk/template against it as a third
+# Installs the engine into a temporary prefix, starts a plugin from its prompt-expander
+# template (`demogen plugins new`), builds it against the prefix as a third
 # party would, runs the template's own conformance test, and loads the plugin through the
 # installed engine.
 set -euo pipefail
@@ -33,7 +34,15 @@ cmake -S "$work/probe" -B "$work/probe/build" -G Ninja -DCMAKE_PREFIX_PATH="$wor
   || { cat "$work/probe.log"; exit 1; }
 grep -q "probe: C++ standard of plugins 20" "$work/probe.log" || { cat "$work/probe.log"; exit 1; }
 
-cp -r "$source_dir/sdk/template" "$work/plugin"
+# a new plugin project from the installed template, renamed
+"$work/prefix/bin/demogen" plugins new prompt-expander lab.probe-expander "$work/plugin" > "$work/new.log" \
+  || { cat "$work/new.log"; exit 1; }
+grep -q "lab.probe-expander" "$work/plugin/src/keyword_expander.cc" && ! grep -rq "acme.keyword-expander" "$work/plugin" \
+  || { echo "plugins new did not rename the template"; exit 1; }
+if "$work/prefix/bin/demogen" plugins new no-such-kind x "$work/x" > "$work/nokind.log" 2>&1; then exit 1; fi
+grep -q "templates: prompt-expander" "$work/nokind.log" || { cat "$work/nokind.log"; exit 1; }
+if "$work/prefix/bin/demogen" plugins new prompt-expander lab.again "$work/plugin" > "$work/exists.log" 2>&1; then exit 1; fi
+grep -q "exists; give a new folder" "$work/exists.log" || { cat "$work/exists.log"; exit 1; }
 cmake -S "$work/plugin" -B "$work/plugin/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" \
   || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/plugin/build" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
@@ -42,6 +51,6 @@ ctest --test-dir "$work/plugin/build" --output-on-failure
 # the installed engine finds and describes the plugin
 out=$("$work/prefix/bin/demogen" plugins list --plugin-path "$work/plugin/build")
 echo "$out"
-grep -q "acme.keyword-expander .*prompt_expander .*1.0.0" <<< "$out"
-"$work/prefix/bin/demogen" plugins info acme.keyword-expander --plugin-path "$work/plugin/build" | grep -q "vocabulary (string\[\])"
+grep -q "lab.probe-expander .*prompt_expander .*1.0.0" <<< "$out"
+"$work/prefix/bin/demogen" plugins info lab.probe-expander --plugin-path "$work/plugin/build" | grep -q "vocabulary (string\[\])"
 echo "template plugin built against the installed SDK and loaded by the installed engine"

@@ -3,12 +3,15 @@
 // Exit codes: 0 success, 2 bad usage or configuration, 1 failure while running.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -175,6 +178,77 @@ int PluginsCheck(const std::string& target, std::string plugin, const std::strin
   std::fflush(nullptr);
   execv(checker.c_str(), argv.data());
   return Fail(demogen::UnavailableError("cannot run '" + checker + "': " + std::strerror(errno)), kRuntimeError);
+}
+
+// `demogen plugins new KIND NAME [DIR]`: a copy of KIND's template, renamed to NAME
+int PluginsNew(const std::string& kind, const std::string& name, std::string dir) {
+  static const std::regex valid_name("^[a-z0-9][a-z0-9._-]*$");
+  if (!std::regex_match(name, valid_name)) {
+    return Fail(demogen::InvalidArgumentError("plugin name '" + name +
+                                              "': use lower-case letters, digits, '.', '-' and '_', e.g. lab.my-policy"),
+                kUsageError);
+  }
+  const fs::path templates = core::TemplatesDir();
+  std::vector<std::string> kinds;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(templates, ec)) {
+    if (entry.is_directory()) kinds.push_back(entry.path().filename().string());
+  }
+  std::sort(kinds.begin(), kinds.end());
+  if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) {
+    return Fail(demogen::NotFoundError("no template for '" + kind + "' in " + templates.string() + "; templates: " +
+                                       (kinds.empty() ? std::string("(none)") : core::Join(kinds))),
+                kUsageError);
+  }
+  if (dir.empty()) dir = name;
+  if (fs::exists(dir, ec)) {
+    return Fail(demogen::FailedPreconditionError("'" + dir + "' exists; give a new folder (nothing was written)"),
+                kUsageError);
+  }
+  const fs::path source = templates / kind;
+  // the template's names, and what they become
+  std::string target = name, project = name;
+  for (char& c : target) c = c == '.' || c == '_' ? '-' : c;
+  for (char& c : project) c = c == '.' || c == '-' ? '_' : c;
+  std::ifstream marker(source / "TEMPLATE");
+  std::string plugin_token, target_token, project_token;
+  marker >> plugin_token >> target_token >> project_token;
+  if (plugin_token.empty() || target_token.empty() || project_token.empty()) {
+    return Fail(demogen::DataLossError((source / "TEMPLATE").string() +
+                                       " must name the template's plugin, target and project"),
+                kRuntimeError);
+  }
+  auto rename = [&](std::string text) {
+    for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+             {plugin_token, name}, {target_token, target}, {project_token, project}}) {
+      for (size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size()) text.replace(at, from.size(), to);
+    }
+    return text;
+  };
+  fs::create_directories(dir, ec);
+  if (ec) return Fail(demogen::UnavailableError("cannot create '" + dir + "': " + ec.message()), kRuntimeError);
+  int files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(source)) {
+    const fs::path relative = fs::relative(entry.path(), source);
+    if (relative == "TEMPLATE") continue;
+    const fs::path to = fs::path(dir) / relative;
+    if (entry.is_directory()) {
+      fs::create_directories(to, ec);
+      continue;
+    }
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::ofstream out(to, std::ios::binary);
+    out << rename(text.str());
+    if (!out) return Fail(demogen::UnavailableError("cannot write '" + to.string() + "'"), kRuntimeError);
+    ++files;
+  }
+  std::cout << "created " << dir << " (" << files << " files): the " << kind << " template as plugin '" << name
+            << "'\nnext:\n  cmake -S " << dir << " -B " << dir << "/build -DCMAKE_PREFIX_PATH=<demogen prefix>\n"
+            << "  cmake --build " << dir << "/build && ctest --test-dir " << dir << "/build\n"
+            << "  demogen plugins list --plugin-path " << dir << "/build\n";
+  return kOk;
 }
 
 // loads FILE with --set overrides and resolves it (plugins found, every table validated)
@@ -415,6 +489,14 @@ int main(int argc, char** argv) {
   check->add_option("--config", check_config, "TOML file with a [<plugin name>] table of test settings");
   check->add_option("--plugin-path", plugin_paths, "Extra directories to search for a plugin named by name");
   check->callback([&] { result = PluginsCheck(check_lib, check_plugin, check_config, plugin_paths); });
+
+  std::string new_kind, new_name, new_dir;
+  auto* create = plugins->add_subcommand("new", "Start a plugin project from a kind's template (sdk/templates/<kind>)");
+  create->add_option("kind", new_kind, "The kind whose template to copy, e.g. prompt-expander (an unknown one lists the templates)")
+      ->required();
+  create->add_option("name", new_name, "The new plugin's name, e.g. lab.my-expander")->required();
+  create->add_option("dir", new_dir, "Folder to create (default: the name)");
+  create->callback([&] { result = PluginsNew(new_kind, new_name, new_dir); });
 
   // config
   auto* config = app.add_subcommand("config", "Validate configurations");

@@ -10,6 +10,11 @@ namespace demogen::core {
 /// configs/ (for a build that was not installed).
 std::string ConfigsDir();
 
+/// The directory of the plugin templates, one folder per kind (`demogen plugins new`):
+/// $DEMOGEN_DATA_DIR/templates, else <prefix>/share/demogen/templates, else the source
+/// tree's sdk/templates/.
+std::string TemplatesDir();
+
 /// The directory of the running executable.
 std::string ExecutableDir();
 
