@@ -34,23 +34,28 @@ cmake -S "$work/probe" -B "$work/probe/build" -G Ninja -DCMAKE_PREFIX_PATH="$wor
   || { cat "$work/probe.log"; exit 1; }
 grep -q "probe: C++ standard of plugins 20" "$work/probe.log" || { cat "$work/probe.log"; exit 1; }
 
-# a new plugin project from the installed template, renamed
-"$work/prefix/bin/demogen" plugins new prompt-expander lab.probe-expander "$work/plugin" > "$work/new.log" \
-  || { cat "$work/new.log"; exit 1; }
-grep -q "lab.probe-expander" "$work/plugin/src/keyword_expander.cc" && ! grep -rq "acme.keyword-expander" "$work/plugin" \
-  || { echo "plugins new did not rename the template"; exit 1; }
-if "$work/prefix/bin/demogen" plugins new no-such-kind x "$work/x" > "$work/nokind.log" 2>&1; then exit 1; fi
-grep -q "templates: prompt-expander" "$work/nokind.log" || { cat "$work/nokind.log"; exit 1; }
-if "$work/prefix/bin/demogen" plugins new prompt-expander lab.again "$work/plugin" > "$work/exists.log" 2>&1; then exit 1; fi
+# every kind's template: a new plugin project from the installed template, renamed, built
+# against the prefix only, its conformance test run, and loaded by the installed engine
+demogen="$work/prefix/bin/demogen"
+kinds=$(ls "$work/prefix/share/demogen/templates")
+[ -n "$kinds" ] || { echo "no templates installed"; exit 1; }
+for kind in $kinds; do
+  name="lab.probe-$kind"
+  dir="$work/plugin-$kind"
+  token=$(cut -d' ' -f1 "$work/prefix/share/demogen/templates/$kind/TEMPLATE")
+  "$demogen" plugins new "$kind" "$name" "$dir" > "$work/new.log" || { cat "$work/new.log"; exit 1; }
+  grep -rq "$name" "$dir/src" && ! grep -rq "$token" "$dir" || { echo "plugins new did not rename the $kind template"; exit 1; }
+  cmake -S "$dir" -B "$dir/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" \
+    || { cat "$work/configure.log"; exit 1; }
+  cmake --build "$dir/build" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
+  ctest --test-dir "$dir/build" --output-on-failure
+  out=$("$demogen" plugins list --plugin-path "$dir/build")
+  grep -q "$name " <<< "$out" || { echo "$out"; exit 1; }
+  "$demogen" plugins info "$name" --plugin-path "$dir/build" > /dev/null
+  echo "template $kind: built as $name against the installed SDK, conformant, loaded"
+done
+if "$demogen" plugins new no-such-kind x "$work/x" > "$work/nokind.log" 2>&1; then exit 1; fi
+grep -q "templates: " "$work/nokind.log" || { cat "$work/nokind.log"; exit 1; }
+if "$demogen" plugins new prompt-expander lab.again "$work/plugin-prompt-expander" > "$work/exists.log" 2>&1; then exit 1; fi
 grep -q "exists; give a new folder" "$work/exists.log" || { cat "$work/exists.log"; exit 1; }
-cmake -S "$work/plugin" -B "$work/plugin/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" \
-  || { cat "$work/configure.log"; exit 1; }
-cmake --build "$work/plugin/build" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
-ctest --test-dir "$work/plugin/build" --output-on-failure
-
-# the installed engine finds and describes the plugin
-out=$("$work/prefix/bin/demogen" plugins list --plugin-path "$work/plugin/build")
-echo "$out"
-grep -q "lab.probe-expander .*prompt_expander .*1.0.0" <<< "$out"
-"$work/prefix/bin/demogen" plugins info lab.probe-expander --plugin-path "$work/plugin/build" | grep -q "vocabulary (string\[\])"
-echo "template plugin built against the installed SDK and loaded by the installed engine"
+echo "every template built against the installed SDK and loaded by the installed engine"
