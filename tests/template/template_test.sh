@@ -52,7 +52,24 @@ for kind in $kinds; do
   out=$("$demogen" plugins list --plugin-path "$dir/build")
   grep -q "$name " <<< "$out" || { echo "$out"; exit 1; }
   "$demogen" plugins info "$name" --plugin-path "$dir/build" > /dev/null
-  echo "template $kind: built as $name against the installed SDK, conformant, loaded"
+  # and used by the installed engine's verbs with one flag
+  case "$kind" in
+    policy-learner)
+      "$demogen" collect --tasks reach --episodes 3 --set collect.images=false --set collect.videos=false \
+        --set collect.max_steps=60 --out "$work/knn-data" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
+      "$demogen" train --policy "$name" --plugin-path "$dir/build" --datasets "$work/knn-data/datasets" \
+        --validation-episodes 1 --out "$work/knn-train" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
+      "$demogen" eval --policy "$name" --plugin-path "$dir/build" --checkpoint "$work/knn-train/checkpoint" \
+        --tasks reach --episodes 2 --videos 0 --out "$work/knn-eval" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
+      grep -q '"episodes": 2' "$work/knn-eval/results.json" ;;
+    video-generator)
+      # the shipped generate config's [video_generator.config] is another generator's: left out
+      "$demogen" generate "reach the goal" --generator "$name" --plugin-path "$dir/build" --n 2 --width 48 --height 32 \
+        --out "$work/sketch" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
+      grep -q "is not applied" "$work/use.log" && [ -s "$work/sketch/frames.hdf5" ] && [ -s "$work/sketch/videos/demo_1.mp4" ] \
+        || { cat "$work/use.log"; exit 1; } ;;
+  esac
+  echo "template $kind: built as $name against the installed SDK, conformant, loaded, used"
 done
 if "$demogen" plugins new no-such-kind x "$work/x" > "$work/nokind.log" 2>&1; then exit 1; fi
 grep -q "templates: " "$work/nokind.log" || { cat "$work/nokind.log"; exit 1; }

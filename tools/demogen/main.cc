@@ -258,6 +258,23 @@ demogen::Expected<core::RunConfig> Resolve(const std::string& file, const std::v
                                            const std::vector<std::string>& labels = {}) {
   auto doc = core::LoadConfigFile(file);
   if (!doc.ok()) return doc.status();
+  // a verb's flag that swaps a plugin (--generator X) leaves the base config's settings of the
+  // plugin it replaces ([<kind>.config]) behind: they are another plugin's keys
+  for (size_t i = 0; i < sets.size() && i < labels.size(); ++i) {
+    if (labels[i].rfind("--", 0) != 0) continue;
+    const size_t dot = sets[i].find(".plugin=");
+    if (dot == std::string::npos || sets[i].find('.') != dot) continue;
+    const std::string kind = sets[i].substr(0, dot);
+    std::string plugin = sets[i].substr(dot + 8);
+    if (plugin.size() >= 2 && plugin.front() == '"' && plugin.back() == '"') plugin = plugin.substr(1, plugin.size() - 2);
+    toml::table* section = doc->table.get_as<toml::table>(kind);
+    if (section == nullptr || (*section)["plugin"].value_or(std::string()) == plugin) continue;
+    if (section->contains("config")) {
+      std::cerr << "note: " << labels[i] << ": the base config's [" << kind << ".config] (for "
+                << (*section)["plugin"].value_or(std::string("?")) << ") is not applied\n";
+      section->erase("config");
+    }
+  }
   for (size_t i = 0; i < sets.size(); ++i) {
     Status applied = i < labels.size() && !labels[i].empty() ? core::ApplyOverride(&*doc, sets[i], labels[i])
                                                              : core::ApplyOverride(&*doc, sets[i]);
