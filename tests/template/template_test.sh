@@ -54,6 +54,25 @@ for kind in $kinds; do
   "$demogen" plugins info "$name" --plugin-path "$dir/build" > /dev/null
   # and used by the installed engine's verbs with one flag
   case "$kind" in
+    simulator)
+      # reach needs only the hand: a kinematic backend accomplishes it; push needs physics: it does not
+      "$demogen" experts --simulator "$name" --plugin-path "$dir/build" --tasks reach,push --episodes 3 \
+        --out "$work/kinematic" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
+      /usr/bin/python3 -c "
+import json, sys
+t = json.load(open('$work/kinematic/results.json'))['tasks']
+assert t['reach']['successes'] == 3 and t['push']['successes'] == 0, t
+" || exit 1 ;;
+    dynamics-labeler)
+      "$demogen" collect --tasks reach --episodes 2 --width 32 --height 32 --set collect.videos=false \
+        --set collect.max_steps=60 --out "$work/diff-data" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
+      "$demogen" train --labeler "$name" --plugin-path "$dir/build" --datasets "$work/diff-data/datasets" \
+        --validation-episodes 1 --out "$work/diff-train" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
+      "$demogen" generate "reach the goal" --n 1 --width 32 --height 32 --out "$work/diff-gen" > "$work/use.log" 2>&1 \
+        || { cat "$work/use.log"; exit 1; }
+      "$demogen" label --labeler "$name" --plugin-path "$dir/build" --checkpoint "$work/diff-train/checkpoint" \
+        --frames "$work/diff-gen/frames.hdf5" --out "$work/diff-label" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
+      [ -s "$work/diff-label/dataset.hdf5" ] || exit 1 ;;
     policy-learner)
       "$demogen" collect --tasks reach --episodes 3 --set collect.images=false --set collect.videos=false \
         --set collect.max_steps=60 --out "$work/knn-data" > "$work/use.log" 2>&1 || { cat "$work/use.log"; exit 1; }
