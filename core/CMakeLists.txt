@@ -27,7 +27,7 @@ target_link_libraries(demogen_core
   PRIVATE Boost::headers spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(demogen_core PRIVATE DEMOGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS demogen_core EXPORT demogenTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# the engine's own headers are not installed: a plugin includes only the SDK (sdk/include)
 
 # the task suite (scenes, randomisation, observations, success, scripted experts)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tasks/CMakeLists.txt)

@@ -27,4 +27,4 @@ target_link_libraries(demogen_data
   PUBLIC demogen::core
   PRIVATE ${HDF5_C_LIBRARIES} ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 install(TARGETS demogen_data EXPORT demogenTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# the engine's own headers are not installed: a plugin includes only the SDK (sdk/include)

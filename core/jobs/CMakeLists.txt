@@ -20,4 +20,4 @@ target_include_directories(demogen_jobs PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(demogen_jobs PUBLIC demogen::core PRIVATE demogen::tasks demogen::data nlohmann_json::nlohmann_json)
 install(TARGETS demogen_jobs EXPORT demogenTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# the engine's own headers are not installed: a plugin includes only the SDK (sdk/include)

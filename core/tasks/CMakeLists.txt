@@ -24,7 +24,7 @@ target_compile_definitions(demogen_tasks PRIVATE
   DEMOGEN_TASKS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/configs/tasks"
   DEMOGEN_TASKS_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/demogen/configs/tasks")
 install(TARGETS demogen_tasks EXPORT demogenTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# the engine's own headers are not installed: a plugin includes only the SDK (sdk/include)
 
 # expert-table: the per-task success table of the scripted experts on a simulator plugin
 add_executable(expert-table tools/expert_table.cc)

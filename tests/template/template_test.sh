@@ -13,7 +13,17 @@ cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
 # the plain package needs no GoogleTest; the testkit component brings it
 ! grep -q "GTest" "$work/prefix/lib/cmake/demogen/demogenTargets.cmake" \
   || { echo "demogenTargets.cmake references GTest: find_package(demogen) would need it"; exit 1; }
+# nothing of the engine's internals: the installed headers are the SDK's and the testkit's
+[ ! -e "$work/prefix/include/demogen/core" ] || { echo "the engine's own headers were installed"; exit 1; }
 mkdir -p "$work/probe"
+cat > "$work/probe/probe.cc" <<'CC'
+#include "demogen/testkit/conformance.h"
+#include "demogen/simulator.h"
+// a test of one's own against the installed testkit: its header compiles on the SDK alone
+demogen::Expected<std::shared_ptr<demogen::Simulator>> Make(const demogen::testkit::PluginTarget& t) {
+  return demogen::testkit::Create<demogen::Simulator>(t);
+}
+CC
 cat > "$work/probe/CMakeLists.txt" <<'CMAKE'
 cmake_minimum_required(VERSION 3.25)
 project(probe LANGUAGES CXX)
@@ -29,10 +39,13 @@ if(NOT TARGET demogen::testkit)
   message(FATAL_ERROR "COMPONENTS testkit gave no demogen::testkit")
 endif()
 message(STATUS "probe: C++ standard of plugins ${DEMOGEN_HOST_CXX_STANDARD}")
+add_library(probe OBJECT probe.cc)
+target_link_libraries(probe PRIVATE demogen::testkit)
 CMAKE
 cmake -S "$work/probe" -B "$work/probe/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/probe.log" 2>&1 \
   || { cat "$work/probe.log"; exit 1; }
 grep -q "probe: C++ standard of plugins 20" "$work/probe.log" || { cat "$work/probe.log"; exit 1; }
+cmake --build "$work/probe/build" > "$work/probe-build.log" 2>&1 || { cat "$work/probe-build.log"; exit 1; }
 
 # every kind's template: a new plugin project from the installed template, renamed, built
 # against the prefix only, its conformance test run, and loaded by the installed engine

@@ -6,8 +6,15 @@
 
 #include "config_impl.h"
 #include "demogen/core/config_file.h"
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
 #include "demogen/core/schema.h"
 #include "demogen/core/text.h"
+#include "demogen/video_generator.h"
+#include "demogen/simulator.h"
+#include "demogen/prompt_expander.h"
+#include "demogen/policy_learner.h"
+#include "demogen/dynamics_labeler.h"
 
 namespace demogen::testkit {
 
@@ -125,6 +132,21 @@ Status LoadTargets(const std::string& library, const std::string& plugin, const 
     }
   }
   return ::testing::AssertionSuccess();
+}
+
+template <typename Iface>
+Expected<std::shared_ptr<Iface>> Create(const PluginTarget& target, const Config& config) {
+  auto host = std::make_shared<core::PluginHost>("plugin." + target.info->name, "", "");
+  return core::CreatePlugin<Iface>(*target.registry, *target.info, config, host);
+}
+template Expected<std::shared_ptr<Simulator>> Create<Simulator>(const PluginTarget&, const Config&);
+template Expected<std::shared_ptr<PromptExpander>> Create<PromptExpander>(const PluginTarget&, const Config&);
+template Expected<std::shared_ptr<VideoGenerator>> Create<VideoGenerator>(const PluginTarget&, const Config&);
+template Expected<std::shared_ptr<DynamicsLabeler>> Create<DynamicsLabeler>(const PluginTarget&, const Config&);
+template Expected<std::shared_ptr<PolicyLearner>> Create<PolicyLearner>(const PluginTarget&, const Config&);
+
+void PrintTo(const PluginTarget& target, std::ostream* out) {
+  *out << (target.info ? target.info->name : "none") << " (" << target.library << ")";
 }
 
 }  // namespace demogen::testkit

@@ -21,6 +21,8 @@
 #include <gmock/gmock.h>
 
 #include "demogen/dynamics_labeler.h"
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
 #include "demogen/testkit/conformance.h"
 #include "learning_data.h"
 

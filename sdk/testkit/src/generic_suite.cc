@@ -7,6 +7,8 @@
 #include "demogen/policy_learner.h"
 #include "demogen/prompt_expander.h"
 #include "demogen/simulator.h"
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
 #include "demogen/testkit/conformance.h"
 #include "demogen/video_generator.h"
 

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "demogen/core/logging.h"
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
 #include "demogen/testkit/conformance.h"
 
 int main(int argc, char** argv) {

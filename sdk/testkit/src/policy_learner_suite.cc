@@ -22,6 +22,8 @@
 #include <gmock/gmock.h>
 
 #include "demogen/policy_learner.h"
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
 #include "demogen/testkit/conformance.h"
 #include "learning_data.h"
 

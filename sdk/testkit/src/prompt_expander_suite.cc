@@ -12,6 +12,8 @@
 #include <gmock/gmock.h>
 
 #include "demogen/prompt_expander.h"
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
 #include "demogen/testkit/conformance.h"
 
 namespace demogen::testkit {

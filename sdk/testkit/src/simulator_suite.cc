@@ -10,6 +10,8 @@
 #include "demogen/core/tasks/task_env.h"
 #include "demogen/core/tasks/task_suite.h"
 #include "demogen/simulator.h"
+#include "demogen/core/host.h"
+#include "demogen/core/plugin_registry.h"
 #include "demogen/testkit/conformance.h"
 
 namespace demogen::testkit {

@@ -17,8 +17,14 @@
 #include <gtest/gtest.h>
 
 #include "demogen/config.h"
-#include "demogen/core/host.h"
-#include "demogen/core/plugin_registry.h"
+#include "demogen/status.h"
+
+// the host's loader types, used here by pointer only: their headers are the engine's own and
+// are not installed
+namespace demogen::core {
+class PluginRegistry;
+struct PluginInfo;
+}  // namespace demogen::core
 
 namespace demogen::testkit {
 
@@ -42,12 +48,10 @@ std::vector<PluginTarget> TargetsOfKind(const std::string& kind);
 /// `config_file` (may be ""). Errors name the library and the problem.
 Status LoadTargets(const std::string& library, const std::string& plugin, const std::string& config_file);
 
-/// Creates the target's plugin through the host (guarded, as in a real run).
+/// Creates the target's plugin through the host (guarded, as in a real run). Defined for the
+/// five interfaces (Simulator, PromptExpander, VideoGenerator, DynamicsLabeler, PolicyLearner).
 template <typename Iface>
-Expected<std::shared_ptr<Iface>> Create(const PluginTarget& target, const Config& config) {
-  auto host = std::make_shared<core::PluginHost>("plugin." + target.info->name, "", "");
-  return core::CreatePlugin<Iface>(*target.registry, *target.info, config, host);
-}
+Expected<std::shared_ptr<Iface>> Create(const PluginTarget& target, const Config& config);
 template <typename Iface>
 Expected<std::shared_ptr<Iface>> Create(const PluginTarget& target) {
   return Create<Iface>(target, target.config);
@@ -64,9 +68,7 @@ std::vector<std::string> HostValidationErrors(const core::PluginInfo& info, cons
 Status CreateDirectly(const PluginTarget& target, const std::string& table_toml);
 
 /// How GoogleTest prints a target: the plugin's name and library.
-inline void PrintTo(const PluginTarget& target, std::ostream* out) {
-  *out << (target.info ? target.info->name : "none") << " (" << target.library << ")";
-}
+void PrintTo(const PluginTarget& target, std::ostream* out);
 
 /// For GoogleTest parameter names.
 struct TargetName {
