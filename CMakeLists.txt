@@ -72,4 +72,5 @@ install(FILES ${CMAKE_BINARY_DIR}/demogenConfig.cmake ${CMAKE_BINARY_DIR}/demoge
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demogen)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demogen/configs)
 install(DIRECTORY sdk/templates/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demogen/templates)
+install(FILES docs/sdk.md docs/datasets.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(EXPORT demogenTargets NAMESPACE demogen:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demogen)

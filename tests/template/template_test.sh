@@ -13,6 +13,9 @@ cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
 # the plain package needs no GoogleTest; the testkit component brings it
 ! grep -q "GTest" "$work/prefix/lib/cmake/demogen/demogenTargets.cmake" \
   || { echo "demogenTargets.cmake references GTest: find_package(demogen) would need it"; exit 1; }
+# the plugin author's guide and the dataset layout are installed beside the SDK
+[ -s "$work/prefix/share/doc/demogen/sdk.md" ] && [ -s "$work/prefix/share/doc/demogen/datasets.md" ] \
+  || { echo "the SDK documentation was not installed"; ls -R "$work/prefix/share"; exit 1; }
 # nothing of the engine's internals: the installed headers are the SDK's and the testkit's
 [ ! -e "$work/prefix/include/demogen/core" ] || { echo "the engine's own headers were installed"; exit 1; }
 mkdir -p "$work/probe"
