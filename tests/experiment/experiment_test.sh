@@ -128,7 +128,17 @@ set +e
 code1=$?
 "$demogen" experiment "$work/tiny.toml" --set 'experiment.zero_shot=["drawer-open"]' --out "$work/bad2" > "$work/bad2.log" 2>&1
 code2=$?
+"$demogen" experiment "$work/tiny.toml" --set 'experiment.few_shot=["drawer-open","drawer-open"]' \
+  --set 'experiment.zero_shot=["drawer-close","drawer-close"]' --out "$work/bad3" > "$work/bad3.log" 2>&1
+code3=$?
+# a stage config that cannot be valid is refused before any stage runs
+"$demogen" experiment "$work/tiny.toml" --set 'eval.episodez=3' --set experiment.cache_dir="\"$work/cache3\"" \
+  --out "$work/bad4" > "$work/bad4.log" 2>&1
+code4=$?
 set -e
 [ "$code1" -eq 2 ] && grep -q "pair up one entry per split" "$work/bad1.log" || { echo "exit $code1"; cat "$work/bad1.log"; exit 1; }
 [ "$code2" -eq 2 ] && grep -q "'drawer-open' is in both" "$work/bad2.log" || { echo "exit $code2"; cat "$work/bad2.log"; exit 1; }
+[ "$code3" -eq 2 ] && grep -q "names 'drawer-close' twice" "$work/bad3.log" || { echo "exit $code3"; cat "$work/bad3.log"; exit 1; }
+[ "$code4" -eq 2 ] && grep -q "episodez" "$work/bad4.log" || { echo "exit $code4"; cat "$work/bad4.log"; exit 1; }
+[ ! -e "$work/cache3" ] || { echo "a stage ran although a later stage's config was invalid"; ls "$work/cache3"; exit 1; }
 echo "experiment test OK"

@@ -269,10 +269,18 @@ demogen::Expected<core::RunConfig> Resolve(const std::string& file, const std::v
     if (plugin.size() >= 2 && plugin.front() == '"' && plugin.back() == '"') plugin = plugin.substr(1, plugin.size() - 2);
     toml::table* section = doc->table.get_as<toml::table>(kind);
     if (section == nullptr || (*section)["plugin"].value_or(std::string()) == plugin) continue;
-    if (section->contains("config")) {
-      std::cerr << "note: " << labels[i] << ": the base config's [" << kind << ".config] (for "
+    if (!section->contains("plugin")) continue;
+    // the replaced plugin's settings, library and version requirement are not the new one's
+    std::vector<std::string> dropped;
+    for (const char* key : {"config", "library", "version"}) {
+      if (section->contains(key)) {
+        dropped.push_back(key == std::string("config") ? "[" + kind + ".config]" : kind + "." + key);
+        section->erase(key);
+      }
+    }
+    if (!dropped.empty()) {
+      std::cerr << "note: " << labels[i] << ": the base config's " << core::Join(dropped) << " (for "
                 << (*section)["plugin"].value_or(std::string("?")) << ") is not applied\n";
-      section->erase("config");
     }
   }
   for (size_t i = 0; i < sets.size(); ++i) {

@@ -82,7 +82,7 @@ Expected<std::string> DemogenExecutable() {
   const char* override_exe = std::getenv("DEMOGEN_EXECUTABLE");
   const std::string demogen = override_exe && *override_exe ? override_exe : (fs::path(ExecutableDir()) / "demogen").string();
   if (!fs::exists(demogen)) {
-    return FailedPreconditionError("the experiment runs its stages with '" + demogen +
+    return FailedPreconditionError("experiments and sweeps run their stages and points with '" + demogen +
                                    "', which does not exist; build the target demogen (or set DEMOGEN_EXECUTABLE)");
   }
   return demogen;

@@ -31,9 +31,12 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -43,6 +46,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demogen/core/config_file.h"
+#include "demogen/core/job.h"
 #include "demogen/core/logging.h"
 #include "demogen/core/paths.h"
 #include "demogen/core/plugin_registry.h"
@@ -217,20 +221,53 @@ Stage BaseStage(const RunConfig& experiment, const std::string& job, const std::
   return stage;
 }
 
-// the hash of what a stage's result depends on: its config (not how it logs or where the
-// engine keeps runs) and the versions of the plugins it loads
-void Seal(const RunConfig& experiment, const fs::path& cache, const std::string& slug, Stage* stage) {
+// SHA-256 of a file's bytes ("" when unreadable), each file hashed once per process
+std::string FileHash(const std::string& path) {
+  static std::map<std::string, std::string> hashes;
+  auto it = hashes.find(path);
+  if (it != hashes.end()) return it->second;
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  return hashes[path] = in ? Sha256Hex(bytes.str()) : std::string();
+}
+
+// SHA-256 of every file under `dir` (relative names and contents): the task suite
+std::string TreeHash(const fs::path& dir) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) {
+    if (entry.is_regular_file()) files.push_back(entry.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  std::string text;
+  for (const auto& f : files) text += fs::relative(f, dir).string() + " " + FileHash(f) + "\n";
+  return Sha256Hex(text);
+}
+
+// The hash of what a stage's result depends on: its config (not how it logs, where the engine
+// keeps runs or where it searched for plugins), each plugin it loads (name, version and the
+// library's bytes) and the task suite's files. The engine's own job code is not hashed: after
+// upgrading the engine, clear the stage cache.
+Status Seal(PluginRegistry& registry, const std::string& tasks_hash, const fs::path& cache, const std::string& slug,
+            Stage* stage) {
   toml::table keyed = stage->doc;
   if (auto* engine = keyed.get_as<toml::table>("engine")) {
     engine->erase("log_level");
     engine->erase("runs_dir");
+    engine->erase("plugin_paths");
   }
-  std::string text = CanonicalToml(keyed);
-  for (const auto& [kind, plugin] : experiment.plugins) {
-    if (keyed.contains(kind)) text += "\n# " + kind + " " + plugin.info->name + " " + plugin.info->version;
+  std::string text = CanonicalToml(keyed) + "\n# tasks " + tasks_hash;
+  for (const auto& kind : {"simulator", "prompt_expander", "video_generator", "dynamics_labeler", "policy_learner"}) {
+    const toml::table* section = keyed.get_as<toml::table>(kind);
+    if (section == nullptr) continue;
+    auto info = registry.Find(kind, (*section)["plugin"].value_or(std::string()), (*section)["library"].value_or(std::string()));
+    if (!info.ok()) return info.status().WithPrefix("experiment: stage '" + stage->label + "'");
+    text += "\n# " + std::string(kind) + " " + (*info)->name + " " + (*info)->version + " " + FileHash((*info)->library_path);
   }
   stage->key = Sha256Hex(text);
   stage->dir = cache / (slug + "-" + stage->key.substr(0, 16));
+  return OkStatus();
 }
 
 // "4.2 s", "12m05s"
@@ -263,20 +300,28 @@ std::string Tail(const fs::path& path, size_t n) {
   return Join(lines, "\n");
 }
 
-// an exclusive lock on `path` held while the object lives
+// an exclusive lock on `path` held while the object lives (not inherited by children)
 class FileLock {
  public:
-  explicit FileLock(const fs::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT, 0644)) {
-    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  explicit FileLock(const fs::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+    if (fd_ < 0) {
+      status_ = UnavailableError("cannot open the stage lock '" + path.string() + "': " + std::strerror(errno));
+    } else if (::flock(fd_, LOCK_EX) != 0) {
+      status_ = UnavailableError("cannot lock '" + path.string() + "' (" + std::strerror(errno) +
+                                 "): the stage cache needs a filesystem with flock; set experiment.cache_dir to a local "
+                                 "folder");
+    }
   }
   ~FileLock() {
     if (fd_ >= 0) ::close(fd_);
   }
   FileLock(const FileLock&) = delete;
   FileLock& operator=(const FileLock&) = delete;
+  const Status& status() const { return status_; }
 
  private:
   int fd_;
+  Status status_;
 };
 
 // runs a stage unless the cache holds it complete
@@ -286,6 +331,7 @@ Status RunStage(Stage* stage, size_t index, size_t count) {
   fs::create_directories(stage->dir.parent_path(), ec);
   if (ec) return UnavailableError("cannot create the stage cache '" + stage->dir.parent_path().string() + "': " + ec.message());
   FileLock lock(stage->dir.string() + ".lock");
+  DEMOGEN_RETURN_IF_ERROR(lock.status());
   const fs::path marker = stage->dir / "stage.json";
   if (fs::exists(marker)) {
     auto done = nlohmann::json::parse(ReadText(marker), nullptr, false);
@@ -398,7 +444,12 @@ std::string LabelTable(const ordered_json& split) {
   double pooled_n = 0, hand_sum = 0, hand_n = 0;
   std::ostringstream rows;
   for (const auto& [task, a] : split["labels"].items()) {
-    if (a.is_null() || !a.contains("agreement")) continue;
+    if (a.is_null() || !a.contains("agreement")) {
+      if (!a.is_null() && a.contains("not_measured")) {
+        rows << "| " << task << " | not measured: " << a["not_measured"].get<std::string>() << " | – | – |\n";
+      }
+      continue;
+    }
     any = true;
     const auto& agreement = a["agreement"];
     const double n = a["transitions"].get<double>();
@@ -513,6 +564,15 @@ Status RunExperimentJob(JobContext& context) {
                                 std::to_string(few_entries.size()) + " and " + std::to_string(zero_entries.size()) +
                                 " entries. Fix: e.g. few_shot = [\"fold2\", \"fold1\"], zero_shot = [\"fold1\", \"fold2\"]");
   }
+  for (size_t i = 0; i < zero_entries.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (zero_entries[i] == zero_entries[j]) {
+        return InvalidArgumentError("experiment.zero_shot names '" + zero_entries[i] + "' twice (entries " +
+                                    std::to_string(j) + " and " + std::to_string(i) +
+                                    "); a report's splits are told apart by it. Fix: one split per zero-shot set");
+      }
+    }
+  }
   const int experts = static_cast<int>(*section.GetInt("experts"));
   const int demos = static_cast<int>(*section.GetInt("demos"));
   const int64_t generate_first_seed = *section.GetInt("generate_first_seed");
@@ -523,7 +583,14 @@ Status RunExperimentJob(JobContext& context) {
   const bool evaluate_few_shot = *section.GetBool("evaluate_few_shot");
   const std::string labeler = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
   const bool oracle = (config.plugins.at(std::string(DynamicsLabeler::kKind)).info->flags & DEMOGEN_PLUGIN_FLAG_ORACLE) != 0;
-  const bool record_oracle = oracle || *section.GetBool("record_oracle_actions");
+  const auto& generator_keys = config.plugins.at("video_generator").info->schema.keys();
+  const bool can_record = std::find(generator_keys.begin(), generator_keys.end(), "record_oracle_actions") != generator_keys.end();
+  if (oracle && !can_record) {
+    return InvalidArgumentError("experiment: the ORACLE labeler " + labeler + " reads the generator's recorded actions, and " +
+                                config.plugins.at("video_generator").info->name +
+                                " has no record_oracle_actions setting. Fix: a generator that records them (generator-render)");
+  }
+  const bool record_oracle = can_record && (oracle || *section.GetBool("record_oracle_actions"));
   std::string cache_text = *section.GetString("cache_dir");
   const fs::path cache = fs::absolute(cache_text.empty() ? fs::path(config.runs_dir) / "stages" : fs::path(cache_text))
                              .lexically_normal();
@@ -544,8 +611,10 @@ Status RunExperimentJob(JobContext& context) {
   };
   std::vector<Split> splits;
   std::vector<Stage> stages;
+  const std::string tasks_hash = TreeHash(fs::path(ConfigsDir()) / "tasks");
+  Status sealed;
   auto add = [&](Stage stage, const std::string& slug) {
-    Seal(config, cache, slug, &stage);
+    if (Status s = Seal(context.registry(), tasks_hash, cache, slug, &stage); !s.ok() && sealed.ok()) sealed = s;
     stages.push_back(std::move(stage));
     return stages.size() - 1;
   };
@@ -652,6 +721,15 @@ Status RunExperimentJob(JobContext& context) {
     splits.push_back(std::move(split));
   }
 
+  DEMOGEN_RETURN_IF_ERROR(sealed);
+  // every stage's config is valid before the first one runs
+  for (const auto& stage : stages) {
+    auto doc = LoadConfigText(CanonicalToml(stage.doc), (stage.dir / "stage.toml").string());
+    if (!doc.ok()) return doc.status().WithPrefix("experiment: stage '" + stage.label + "'");
+    PluginRegistry registry;
+    auto resolved = ResolveRunConfigForJob(std::move(*doc), &registry, /*for_run=*/true);
+    if (!resolved.ok()) return resolved.status().WithPrefix("experiment: stage '" + stage.label + "'");
+  }
   HostLog().Info("experiment: " + std::to_string(splits.size()) + " split(s), " + std::to_string(stages.size()) +
                  " stages; labeler " + labeler + (oracle ? " (ORACLE ablation)" : "") + "; stage cache " + cache.string());
   double run_wall = 0;

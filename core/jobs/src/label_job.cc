@@ -136,6 +136,7 @@ struct LabelAccuracy {
   std::vector<int64_t> agree;
   double hand_cm_sum = 0;
   int64_t hand_frames = 0;
+  bool unaligned = false;  // a demo whose executed actions do not match its transitions
 
   static int Class(double a) { return a < -0.1 ? 0 : (a > 0.1 ? 2 : 1); }
 
@@ -144,10 +145,16 @@ struct LabelAccuracy {
     nlohmann::json meta = nlohmann::json::parse(metadata.empty() ? "{}" : metadata, nullptr, false);
     if (!meta.is_object() || !meta.contains("oracle_actions") || !meta["oracle_actions"].is_array()) return false;
     const auto& truth = meta["oracle_actions"];
-    const size_t n = std::min(truth.size(), labels.actions.size());
-    for (size_t t = 0; t < n; ++t) {
+    // one executed action per labelled transition, or the two cannot be compared (a video
+    // sampled every few control steps: full_rate = false)
+    if (truth.size() != labels.actions.size()) {
+      unaligned = true;
+      return true;
+    }
+    for (size_t t = 0; t < truth.size(); ++t) {
       const auto& executed = truth[t];
       const auto& labelled = labels.actions[t];
+      if (!executed.is_array()) continue;
       const size_t dims = std::min<size_t>(executed.size(), labelled.size());
       if (agree.size() < dims) agree.resize(dims, 0);
       for (size_t d = 0; d < dims; ++d) {
@@ -156,12 +163,17 @@ struct LabelAccuracy {
       }
       ++transitions;
     }
-    if (!placeholder_states && meta.contains("oracle_hand") && meta["oracle_hand"].is_array()) {
+    if (!placeholder_states && meta.contains("oracle_hand") && meta["oracle_hand"].is_array() &&
+        meta["oracle_hand"].size() == labels.states.size()) {
       const auto& hand = meta["oracle_hand"];
-      const size_t m = std::min(hand.size(), labels.states.size());
-      for (size_t t = 0; t < m; ++t) {
-        if (labels.states[t].size() < 3 || hand[t].size() < 3) continue;
+      for (size_t t = 0; t < hand.size(); ++t) {
+        if (labels.states[t].size() < 3 || !hand[t].is_array() || hand[t].size() < 3) continue;
         double d2 = 0;
+        bool numbers = true;
+        for (int k = 0; k < 3; ++k) {
+          if (!hand[t][static_cast<size_t>(k)].is_number()) numbers = false;
+        }
+        if (!numbers) continue;
         for (int k = 0; k < 3; ++k) {
           const double d = labels.states[t][static_cast<size_t>(k)] - hand[t][static_cast<size_t>(k)].get<double>();
           d2 += d * d;
@@ -174,6 +186,11 @@ struct LabelAccuracy {
   }
 
   ordered_json Json() const {
+    if (unaligned) {
+      return {{"measured_against", "the generator's recorded actions and hand (record_oracle_actions)"},
+              {"not_measured", "the generator recorded one action per control step and the video has fewer frames "
+                               "(full_rate = false): labels and executed actions are not aligned"}};
+    }
     ordered_json out = {{"measured_against", "the generator's recorded actions and hand (record_oracle_actions)"},
                         {"transitions", transitions}};
     std::vector<double> rates;

@@ -52,6 +52,17 @@ std::vector<std::string> ExperimentArgs(const std::string& demogen, const SweepO
   return args;
 }
 
+// the last `n` lines of a file
+std::string Tail(const fs::path& path, size_t n) {
+  std::vector<std::string> lines;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(line);
+    if (lines.size() > n) lines.erase(lines.begin());
+  }
+  return Join(lines, "\n");
+}
+
 // `name` in $PATH, or ""
 std::string FindInPath(const std::string& name) {
   const char* path = std::getenv("PATH");
@@ -115,14 +126,25 @@ Status RunSlurm(const SweepOptions& options, const std::string& demogen, const s
                  " and waiting for them (" + sweep.File("sbatch.out") + ")");
   DEMOGEN_ASSIGN_OR_RETURN(pid_t pid, SpawnChild(args, sweep.File("sbatch.out"), /*stderr_too=*/true));
   DEMOGEN_ASSIGN_OR_RETURN(int code, WaitChild(pid));
-  if (code != 0) HostLog().Warn("sweep: sbatch --wait " + ExitText(code) + " (a task failed, or the submission did)");
+  if (code != 0) {
+    HostLog().Warn("sweep: sbatch --wait " + ExitText(code) + " (a task failed, or the submission did; see " +
+                   sweep.File("sbatch.out") + ")");
+  }
+  bool any_output = false;
   for (const Point& p : points) {
     // an array task's exit status is not reported to sbatch --wait per task: a finished point
     // is one whose experiment wrote its results
     (*codes)[p.index] = fs::exists(p.dir / "results.json") ? 0 : 1;
     std::error_code ec;
     fs::path out = sweep.File("slurm-" + std::to_string(p.index) + ".out");
-    if (fs::exists(out)) fs::copy_file(out, p.log, fs::copy_options::overwrite_existing, ec);
+    if (fs::exists(out)) {
+      any_output = true;
+      fs::copy_file(out, p.log, fs::copy_options::overwrite_existing, ec);
+    }
+  }
+  if (code != 0 && !any_output) {
+    return UnavailableError("sbatch " + ExitText(code) + " and no array task ran; its output is in " +
+                            sweep.File("sbatch.out") + ":\n" + Tail(sweep.File("sbatch.out"), 8));
   }
   return OkStatus();
 }
@@ -276,6 +298,13 @@ Status RunSweep(const SweepOptions& options) {
                  std::to_string(options.jobs) + " at a time, in " + sweep->path());
 
   DEMOGEN_ASSIGN_OR_RETURN(const std::string demogen, DemogenExecutable());
+  // a reused sweep folder: no point's earlier results may stand for this run's
+  for (const Point& p : points) {
+    std::error_code ec;
+    fs::remove_all(p.dir, ec);
+    fs::remove(p.log, ec);
+    fs::remove(sweep->File("slurm-" + std::to_string(p.index) + ".out"), ec);
+  }
   std::vector<int> codes(points.size(), -1);
   if (options.launcher == "local") {
     DEMOGEN_RETURN_IF_ERROR(RunLocal(options, demogen, points, &codes));

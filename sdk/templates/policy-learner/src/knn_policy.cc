@@ -56,7 +56,14 @@ class KnnPolicy final : public demogen::PolicyLearner {
       const int instruction = InstructionIndex(e->task.instruction);
       for (size_t t = 0; t < e->actions.size() && samples_.size() < static_cast<size_t>(config_.max_samples);
            t += static_cast<size_t>(config_.stride)) {
-        samples_.push_back({e->states[t], e->actions[t], instruction});
+        if (t >= e->states.size() || e->states[t].size() < kStateSize || e->actions[t].size() != 4) {
+          return demogen::InvalidArgumentError("episode " + std::to_string(i) + " (" + e->task.name + ") step " +
+                                               std::to_string(t) + ": a state of fewer than 39 values or an action "
+                                               "not 4-D");
+        }
+        // the 39-D MetaWorld state only, as Act compares and Save writes it
+        std::vector<double> state(e->states[t].begin(), e->states[t].begin() + kStateSize);
+        samples_.push_back({std::move(state), e->actions[t], instruction});
       }
       monitor.Report(static_cast<int64_t>(i + 1), static_cast<int64_t>(demos.size()),
                      {{"samples", static_cast<double>(samples_.size())}});
@@ -68,7 +75,7 @@ class KnnPolicy final : public demogen::PolicyLearner {
       for (size_t i = 0; i < validation->size(); ++i) {
         auto e = validation->Read(i, false);
         if (!e.ok()) return e.status();
-        BeginEpisode(e->task.instruction);
+        DEMOGEN_RETURN_IF_ERROR(BeginEpisode(e->task.instruction));
         for (size_t t = 0; t < e->actions.size(); t += 10) {
           demogen::Action a = Nearest(e->states[t]);
           for (size_t d = 0; d < a.size() && d < e->actions[t].size(); ++d) {

@@ -147,9 +147,17 @@ class KinematicSim final : public demogen::Simulator {
     return image;
   }
 
+  // the whole episode state: hand, fingers, time, and the layout-applied scene (body positions,
+  // joint values, site positions), so a state restores into any episode of the same scene
   demogen::Expected<demogen::SimState> SaveState() const override {
     if (!running_) return demogen::FailedPreconditionError("SaveState before Reset");
-    return demogen::SimState{kBackend, {time_, hand_[0], hand_[1], hand_[2], mocap_[0], mocap_[1], mocap_[2], openness_, grip_}};
+    std::vector<double> v = {time_, hand_[0], hand_[1], hand_[2], mocap_[0], mocap_[1], mocap_[2], openness_, grip_};
+    for (const auto& body : world_.bodies) {
+      v.insert(v.end(), body.pose.pos.begin(), body.pose.pos.end());
+      for (const auto& joint : body.joints) v.push_back(joint.initial);
+    }
+    for (const auto& site : world_.sites) v.insert(v.end(), site.pos.begin(), site.pos.end());
+    return demogen::SimState{kBackend, std::move(v)};
   }
 
   demogen::Status RestoreState(const demogen::SimState& state) override {
@@ -157,13 +165,30 @@ class KinematicSim final : public demogen::Simulator {
     if (state.backend != kBackend) {
       return demogen::InvalidArgumentError("a state saved by '" + state.backend + "', not by " + kBackend);
     }
-    if (state.values.size() != 9) return demogen::InvalidArgumentError("a state of " + std::to_string(state.values.size()) + " values, not 9");
+    size_t expected = 9 + 3 * scene_.sites.size();
+    for (const auto& body : scene_.bodies) expected += 3 + body.joints.size();
+    if (state.values.size() != expected) {
+      return demogen::InvalidArgumentError("a state of " + std::to_string(state.values.size()) + " values; this scene's has " +
+                                           std::to_string(expected) + " (a state of another scene)");
+    }
     const auto& v = state.values;
     time_ = v[0];
     hand_ = {v[1], v[2], v[3]};
     mocap_ = {v[4], v[5], v[6]};
     openness_ = v[7];
     grip_ = v[8];
+    world_ = scene_;
+    size_t at = 9;
+    for (auto& body : world_.bodies) {
+      body.pose.pos = {v[at], v[at + 1], v[at + 2]};
+      at += 3;
+      for (auto& joint : body.joints) joint.initial = v[at++];
+    }
+    for (auto& site : world_.sites) {
+      site.pos = {v[at], v[at + 1], v[at + 2]};
+      at += 3;
+    }
+    poses_ = demogen::WorldPoses(world_);
     running_ = true;
     return demogen::OkStatus();
   }
