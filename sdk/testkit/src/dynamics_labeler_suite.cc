@@ -105,7 +105,9 @@ TEST_P(DynamicsLabelerConformance, TrainsOnTinyEpisodes) {
   CountingMonitor monitor;
   Status s = labeler->Train(episodes_, nullptr, monitor);
   ExpectNotThrown(s, "Train");
-  EXPECT_TRUE(s.ok()) << s.ToString();
+  EXPECT_TRUE(s.ok())
+      << "contract (demogen/dynamics_labeler.h, Train): Train on episodes with what the kind needs succeeds; got "
+      << s.ToString();
 }
 
 TEST_P(DynamicsLabelerConformance, StopsPromptlyWhenAsked) {
@@ -145,7 +147,8 @@ TEST_P(DynamicsLabelerConformance, LabelBeforeTrainOrLoadIsAnError) {
   auto labeler = Make();
   ASSERT_TRUE(labeler);
   auto labels = labeler->Label(video(), "");
-  EXPECT_FALSE(labels.ok()) << "Label before Train or Load succeeded";
+  EXPECT_FALSE(labels.ok())
+      << "contract (demogen/dynamics_labeler.h, Lifetime): Label before Train or Load is an error; it succeeded";
   ExpectNotThrown(labels.status(), "Label");
 }
 
@@ -162,12 +165,15 @@ TEST_P(DynamicsLabelerConformance, SaveThenLoadLabelsAlike) {
   ASSERT_TRUE(labeler);
   const std::string path = (scratch_ / "checkpoint").string();
   Status saved = labeler->Save(path);
-  ASSERT_TRUE(saved.ok()) << saved.ToString();
+  ASSERT_TRUE(saved.ok())
+      << "contract (demogen/dynamics_labeler.h, Save): Save after Train creates the checkpoint path; got "
+      << saved.ToString();
   ASSERT_TRUE(fs::exists(path)) << "Save wrote nothing at " << path;
   auto loaded = Make();
   ASSERT_TRUE(loaded);
   Status s = loaded->Load(path);
-  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_TRUE(s.ok())
+      << "contract (demogen/dynamics_labeler.h, Load): Load reads what Save wrote; got " << s.ToString();
   auto a = labeler->Label(video(), "");
   auto b = loaded->Label(video(), "");
   ASSERT_TRUE(IsValidLabels(a, video().frames.size()));

@@ -107,7 +107,9 @@ TEST_P(PolicyLearnerConformance, TrainsOnTinyEpisodesAndReports) {
   CountingMonitor monitor;
   Status s = learner->Train(episodes_, nullptr, monitor);
   ExpectNotThrown(s, "Train");
-  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_TRUE(s.ok())
+      << "contract (demogen/policy_learner.h, Train): Train on episodes with what the kind needs succeeds; got "
+      << s.ToString();
   EXPECT_GT(monitor.reports(), 0) << "Train never reported progress to the monitor";
 }
 
@@ -144,7 +146,8 @@ TEST_P(PolicyLearnerConformance, ActBeforeTrainOrLoadIsAnError) {
   Status begun = learner->BeginEpisode(episodes_.episodes()[0].task.instruction);
   ExpectNotThrown(begun, "BeginEpisode");
   auto a = learner->Act(ObservationOf(episodes_.episodes()[0], 0));
-  EXPECT_FALSE(a.ok()) << "Act before Train or Load returned an action";
+  EXPECT_FALSE(a.ok())
+      << "contract (demogen/policy_learner.h, Lifetime): Act before Train or Load is an error; it returned an action";
   ExpectNotThrown(a.status(), "Act");
 }
 
@@ -164,12 +167,15 @@ TEST_P(PolicyLearnerConformance, SaveThenLoadGivesTheSameActions) {
   ASSERT_TRUE(learner);
   const std::string path = (scratch_ / "checkpoint").string();
   Status saved = learner->Save(path);
-  ASSERT_TRUE(saved.ok()) << saved.ToString();
+  ASSERT_TRUE(saved.ok())
+      << "contract (demogen/policy_learner.h, Save): Save after Train creates the checkpoint path; got "
+      << saved.ToString();
   ASSERT_TRUE(fs::exists(path)) << "Save wrote nothing at " << path;
   auto loaded = Make();
   ASSERT_TRUE(loaded);
   Status s = loaded->Load(path);
-  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_TRUE(s.ok())
+      << "contract (demogen/policy_learner.h, Load): Load reads what Save wrote; got " << s.ToString();
   for (const Episode& e : episodes_.episodes()) {
     ASSERT_TRUE(learner->BeginEpisode(e.task.instruction).ok());
     ASSERT_TRUE(loaded->BeginEpisode(e.task.instruction).ok());
