@@ -594,12 +594,7 @@ int main(int argc, char** argv) {
     }
     Status s = core::RunSweep(sweep_options);
     core::FlushLogs();
-    if (!s.ok()) {
-      const auto code = s.code();
-      bool usage = code == demogen::StatusCode::kInvalidArgument || code == demogen::StatusCode::kNotFound ||
-                   code == demogen::StatusCode::kFailedPrecondition;
-      result = Fail(s, usage ? kUsageError : kRuntimeError);
-    }
+    if (!s.ok()) result = ConfigExit(s);
   });
 
   // one verb per job, each a shortcut for a config

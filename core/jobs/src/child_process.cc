@@ -1,4 +1,4 @@
-// Child processes of the experiment and sweep runners.
+// Child processes and small helpers of the experiment and sweep runners.
 #include "child_process.h"
 
 #include <fcntl.h>
@@ -10,8 +10,10 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 
 #include "demogen/core/paths.h"
+#include "demogen/core/text.h"
 
 namespace demogen::core {
 
@@ -76,6 +78,22 @@ std::string ShellQuote(const std::string& text) {
     else out += c;
   }
   return out + "'";
+}
+
+std::string Tail(const fs::path& path, size_t n) {
+  std::vector<std::string> lines;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(line);
+    if (lines.size() > n) lines.erase(lines.begin());
+  }
+  return Join(lines, "\n");
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
 }
 
 Expected<std::string> DemogenExecutable() {

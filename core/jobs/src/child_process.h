@@ -1,4 +1,4 @@
-// Child processes of the experiment and sweep runners (not installed).
+// Child processes and small helpers of the experiment and sweep runners (not installed).
 #pragma once
 
 #include <sys/types.h>
@@ -28,6 +28,12 @@ std::string ExitText(int code);
 
 /// `text` quoted for a POSIX shell ('...').
 std::string ShellQuote(const std::string& text);
+
+/// The last `n` lines of a text file ("" when it cannot be read).
+std::string Tail(const std::filesystem::path& path, size_t n);
+
+/// `v` with `digits` decimals: Fixed(0.456, 2) == "0.46".
+std::string Fixed(double v, int digits);
 
 /// The demogen executable beside this one (or $DEMOGEN_EXECUTABLE); FailedPrecondition when
 /// it is missing.

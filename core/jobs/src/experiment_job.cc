@@ -289,17 +289,6 @@ std::string ReadText(const fs::path& path) {
   return ss.str();
 }
 
-// the last `n` lines of a file
-std::string Tail(const fs::path& path, size_t n) {
-  std::vector<std::string> lines;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) {
-    lines.push_back(line);
-    if (lines.size() > n) lines.erase(lines.begin());
-  }
-  return Join(lines, "\n");
-}
-
 // an exclusive lock on `path` held while the object lives (not inherited by children)
 class FileLock {
  public:
@@ -398,12 +387,6 @@ ordered_json EvalSummary(const nlohmann::json& results, const fs::path& dir) {
   }
   out["tasks"] = tasks;
   return out;
-}
-
-std::string Fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
 }
 
 std::string Cell(const ordered_json* eval, const std::string& group) {

@@ -44,23 +44,12 @@ std::string Describe(const SweepOptions& options, const Point& p) {
   return "point " + std::to_string(p.index) + " (" + Join(parts) + ")";
 }
 
-std::vector<std::string> ExperimentArgs(const std::string& demogen, const SweepOptions& options, const Point& p) {
+std::vector<std::string> ExperimentArgs(const std::string& demogen, const Point& p) {
   std::vector<std::string> args = {demogen, "experiment", fs::absolute(p.file).string()};
   for (const auto& s : p.sets) args.insert(args.end(), {"--set", s});
   for (const auto& d : PluginRegistry::CommandLineDirs()) args.insert(args.end(), {"--plugin-path", d});
   args.insert(args.end(), {"--out", p.dir.string()});
   return args;
-}
-
-// the last `n` lines of a file
-std::string Tail(const fs::path& path, size_t n) {
-  std::vector<std::string> lines;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) {
-    lines.push_back(line);
-    if (lines.size() > n) lines.erase(lines.begin());
-  }
-  return Join(lines, "\n");
 }
 
 // `name` in $PATH, or ""
@@ -81,7 +70,7 @@ Status RunLocal(const SweepOptions& options, const std::string& demogen, const s
   while (next < points.size() || !running.empty()) {
     while (next < points.size() && static_cast<int>(running.size()) < options.jobs) {
       const Point& p = points[next];
-      DEMOGEN_ASSIGN_OR_RETURN(pid_t pid, SpawnChild(ExperimentArgs(demogen, options, p), p.log, /*stderr_too=*/true));
+      DEMOGEN_ASSIGN_OR_RETURN(pid_t pid, SpawnChild(ExperimentArgs(demogen, p), p.log, /*stderr_too=*/true));
       HostLog().Info("sweep: started " + Describe(options, p) + "; output in " + p.log.string());
       running[pid] = next++;
     }
@@ -114,7 +103,7 @@ Status RunSlurm(const SweepOptions& options, const std::string& demogen, const s
          << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
   for (const Point& p : points) {
     std::vector<std::string> quoted;
-    for (const auto& a : ExperimentArgs(demogen, options, p)) quoted.push_back(ShellQuote(a));
+    for (const auto& a : ExperimentArgs(demogen, p)) quoted.push_back(ShellQuote(a));
     script << "  " << p.index << ") exec " << Join(quoted, " ") << " ;;\n";
   }
   script << "esac\necho \"no point $SLURM_ARRAY_TASK_ID in this sweep\" >&2\nexit 2\n";
@@ -147,12 +136,6 @@ Status RunSlurm(const SweepOptions& options, const std::string& demogen, const s
                             sweep.File("sbatch.out") + ":\n" + Tail(sweep.File("sbatch.out"), 8));
   }
   return OkStatus();
-}
-
-std::string Fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
 }
 
 // one policy's zero-shot evaluation in a point's results: {groups, of, successes, episodes}
