@@ -507,7 +507,7 @@ TEST(DatasetReaderTest, NamesShortImageDatasetsAndBadTotals) {
     auto reader = DatasetReader::Open(path);
     ASSERT_TRUE(reader.ok());
     EXPECT_THAT(reader->ValidateDemo("demo_0").message(),
-                HasSubstr("demo_0: 'obs/corner_image' has 4 rows but 'actions' has 5"));
+                HasSubstr("demo_0: 'obs/corner_image' is (4,) non-integer; frames must be uint8 (N, H, W, C)"));
     EXPECT_THAT(reader->ReadFrame("demo_0", "corner", 0).status().message(), HasSubstr("is not (N, H, W, C)"));
   }
   { RawFile(path).Delete("data/demo_0"); }

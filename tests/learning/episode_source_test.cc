@@ -6,6 +6,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -120,6 +121,45 @@ class RawFile {
     H5Sclose(space);
     H5Tclose(type);
     H5Oclose(obj);
+  }
+  // replaces (or adds) an integer attribute of the object at `object`
+  void SetIntAttr(const std::string& object, const std::string& attr, int64_t value) {
+    hid_t obj = H5Oopen(id_, object.c_str(), H5P_DEFAULT);
+    ASSERT_GE(obj, 0) << object;
+    if (H5Aexists(obj, attr.c_str()) > 0) H5Adelete(obj, attr.c_str());
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, attr.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(H5Awrite(a, H5T_NATIVE_INT64, &value), 0);
+    H5Aclose(a);
+    H5Sclose(space);
+    H5Oclose(obj);
+  }
+  // a (rows, cols) float64 dataset of ones, NaN at row `nan_row`'s last column (none when -1)
+  void WriteMatrix(const std::string& name, hsize_t rows, hsize_t cols, int nan_row, bool replace = false) {
+    if (replace) Delete(name);
+    std::vector<double> values(rows * cols, 1.0);
+    if (nan_row >= 0) values[static_cast<size_t>(nan_row) * cols + cols - 1] = std::numeric_limits<double>::quiet_NaN();
+    hsize_t dims[2] = {rows, cols};
+    hid_t space = H5Screate_simple(2, dims, nullptr);
+    hid_t set = H5Dcreate2(id_, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(set, 0) << name;
+    ASSERT_GE(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+    H5Dclose(set);
+    H5Sclose(space);
+  }
+  // replaces a dataset with `rows` fixed-length strings
+  void WriteStrings(const std::string& name, hsize_t rows) {
+    Delete(name);
+    std::vector<char> text(rows * 4, 'x');
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, 4);
+    hid_t space = H5Screate_simple(1, &rows, nullptr);
+    hid_t set = H5Dcreate2(id_, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(set, 0) << name;
+    ASSERT_GE(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()), 0);
+    H5Dclose(set);
+    H5Sclose(space);
+    H5Tclose(type);
   }
   void SetNan(const std::string& name, size_t index) {
     hid_t set = H5Dopen2(id_, name.c_str(), H5P_DEFAULT);
@@ -241,48 +281,95 @@ TEST(DatasetEpisodeSourceTest, TheFramesCameraComesFromEnvArgsAndBadEnvArgsAreRe
   auto plain = DatasetEpisodeSource::Open({renamed}, other);
   ASSERT_TRUE(plain.ok());
   EXPECT_FALSE(plain->Read(0, true)->video.camera.has_value());
-  // env_args that is not JSON is refused at open, naming the file
+  // env_args that is not JSON, or not robomimic's object, is refused at open, naming the file
   { RawFile(path).SetStringAttr("data", "env_args", "{not json"); }
   auto broken = DatasetEpisodeSource::Open({path});
   EXPECT_EQ(broken.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(broken.status().message(), HasSubstr("camera.hdf5: env_args is not a JSON object"));
+  EXPECT_THAT(broken.status().message(), HasSubstr("camera.hdf5: 'data' attribute env_args is not valid JSON: {not json"));
+  { RawFile(path).SetStringAttr("data", "env_args", R"({"env_name": "reach", "type": 2})"); }
+  EXPECT_THAT(DatasetEpisodeSource::Open({path}).status().message(),
+              HasSubstr("camera.hdf5: 'data' attribute env_args lacks the object 'env_kwargs'"));
 }
 
-TEST(DatasetEpisodeSourceTest, BrokenEpisodesAreInvalidArgumentNamingFileDemoAndKey) {
-  Scratch dir;
-  auto path = WriteDataset(dir / "broken.hdf5", {"reach"}, 4);
+// a dataset of one task whose demo_1 a raw edit breaks: the source refuses it at open, naming
+// the file, the demo and the key, before anything reads an episode
+std::string RefusalOf(const Scratch& dir, const std::string& name, const std::function<void(RawFile&)>& edit) {
+  auto path = WriteDataset(dir / (name + ".hdf5"), {"reach"}, 3);
   {
     RawFile raw(path);
-    raw.SetNan("data/demo_1/actions", 2 * 4 + 3);       // row 2, column 3
-    raw.Delete("data/demo_2/rewards");                  // a missing key
-    raw.ReplaceVector("data/demo_3/dones", 3);          // 3 rows, 7 actions
+    edit(raw);
   }
   auto source = DatasetEpisodeSource::Open({path});
-  ASSERT_TRUE(source.ok()) << source.status().ToString();
-  EXPECT_TRUE(source->Read(0, true).ok());
-  auto nan = source->Read(1, false);
-  EXPECT_EQ(nan.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(nan.status().message(), HasSubstr("broken.hdf5: demo_1: 'actions' row 2 column 3 is NaN"));
-  auto missing = source->Read(2, false);
-  EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(missing.status().message(), HasSubstr("broken.hdf5: demo_2: missing 'rewards'"));
-  auto short_dones = source->Read(3, false);
-  EXPECT_EQ(short_dones.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(short_dones.status().message(), HasSubstr("broken.hdf5: demo_3: 'dones' has 3 rows but 'actions' has 7"));
-  Status all = source->ValidateAll();
-  EXPECT_EQ(all.code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(all.message(), HasSubstr("demo_1: 'actions' row 2 column 3 is NaN"));
+  EXPECT_FALSE(source.ok()) << name << " was opened";
+  if (source.ok()) return "";
+  EXPECT_EQ(source.status().code(), StatusCode::kInvalidArgument) << source.status().ToString();
+  return source.status().message();
 }
 
-TEST(DatasetEpisodeSourceTest, NanStateIsRefused) {
+TEST(DatasetEpisodeSourceTest, BrokenDemosAreRefusedAtOpenNamingFileDemoAndKey) {
   Scratch dir;
-  auto path = WriteDataset(dir / "nan-state.hdf5", {"reach"}, 1);
-  { RawFile(path).SetNan("data/demo_0/obs/state", 39 * 2 + 5); }
-  auto source = DatasetEpisodeSource::Open({path});
-  ASSERT_TRUE(source.ok());
-  auto read = source->Read(0, false);
-  EXPECT_EQ(read.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(read.status().message(), HasSubstr("nan-state.hdf5: demo_0: 'obs/state' row 2 column 5 is NaN"));
+  // row 2, column 3 of demo_1's actions (4 columns)
+  EXPECT_THAT(RefusalOf(dir, "nan-action", [](RawFile& r) { r.SetNan("data/demo_1/actions", 2 * 4 + 3); }),
+              HasSubstr("nan-action.hdf5: demo_1: 'actions' row 2 column 3 is NaN"));
+  EXPECT_THAT(RefusalOf(dir, "missing", [](RawFile& r) { r.Delete("data/demo_1/rewards"); }),
+              HasSubstr("missing.hdf5: demo_1: missing 'rewards'"));
+  EXPECT_THAT(RefusalOf(dir, "short", [](RawFile& r) { r.ReplaceVector("data/demo_1/dones", 3); }),
+              HasSubstr("short.hdf5: demo_1: 'dones' has 3 rows but 'actions' has 5"));
+  // demo_1 has 5 steps of 39 states: row 2, column 5
+  EXPECT_THAT(RefusalOf(dir, "nan-state", [](RawFile& r) { r.SetNan("data/demo_1/obs/state", 39 * 2 + 5); }),
+              HasSubstr("nan-state.hdf5: demo_1: 'obs/state' row 2 column 5 is NaN"));
+  EXPECT_THAT(RefusalOf(dir, "nan-reward", [](RawFile& r) { r.SetNan("data/demo_1/rewards", 4); }),
+              HasSubstr("nan-reward.hdf5: demo_1: 'rewards' row 4 column 0 is NaN"));
+  // every obs key, not only the state a learner reads today
+  EXPECT_THAT(RefusalOf(dir, "nan-obs", [](RawFile& r) { r.WriteMatrix("data/demo_1/obs/extra", 5, 2, 3); }),
+              HasSubstr("nan-obs.hdf5: demo_1: 'obs/extra' row 3 column 1 is NaN"));
+  EXPECT_THAT(RefusalOf(dir, "wrong-rows", [](RawFile& r) { r.WriteMatrix("data/demo_1/next_obs/extra", 4, 2, -1); }),
+              HasSubstr("wrong-rows.hdf5: demo_1: 'next_obs/extra' has 4 rows but 'actions' has 5"));
+  EXPECT_THAT(RefusalOf(dir, "text", [](RawFile& r) { r.WriteStrings("data/demo_1/rewards", 5); }),
+              HasSubstr("text.hdf5: demo_1: 'rewards' does not hold numbers"));
+  EXPECT_THAT(RefusalOf(dir, "flat-actions", [](RawFile& r) { r.ReplaceVector("data/demo_1/actions", 5); }),
+              HasSubstr("flat-actions.hdf5: demo_1: 'actions' has 1 dimensions; actions are (N, A)"));
+  EXPECT_THAT(RefusalOf(dir, "frames", [](RawFile& r) { r.WriteMatrix("data/demo_1/obs/corner_image", 5, 3, -1); }),
+              HasSubstr("frames.hdf5: demo_1: 'obs/corner_image' is (5, 3) non-integer; frames must be uint8 (N, H, W, C)"));
+  // attributes of the wrong kind are not read as absent
+  EXPECT_THAT(RefusalOf(dir, "task-attr", [](RawFile& r) { r.SetIntAttr("data/demo_1", "task", 3); }),
+              HasSubstr("task-attr.hdf5: demo_1: attribute 'task' is not one string"));
+  EXPECT_THAT(RefusalOf(dir, "seed-attr", [](RawFile& r) { r.SetStringAttr("data/demo_1", "seed", "seven"); }),
+              HasSubstr("seed-attr.hdf5: demo_1: attribute 'seed' is not one integer"));
+  // the message says how to go on
+  EXPECT_THAT(RefusalOf(dir, "fix", [](RawFile& r) { r.Delete("data/demo_1/dones"); }),
+              HasSubstr("(fix: re-create the dataset, or leave the file out)"));
+  // a demo the task filter leaves out is not read
+  auto path = WriteDataset(dir / "two-tasks.hdf5", {"reach", "push"}, 1);
+  { RawFile(path).SetNan("data/demo_1/actions", 0); }
+  EpisodeSourceOptions reach_only;
+  reach_only.tasks = {"reach"};
+  EXPECT_TRUE(DatasetEpisodeSource::Open({path}, reach_only).ok());
+  EXPECT_FALSE(DatasetEpisodeSource::Open({path}).ok());
+}
+
+TEST(DatasetEpisodeSourceTest, MismatchedDatasetsAreRefusedNamingBoth) {
+  Scratch dir;
+  auto four = WriteDataset(dir / "a.hdf5", {"reach"}, 1);
+  auto six = WriteDataset(dir / "b.hdf5", {"push"}, 2);
+  {
+    RawFile raw(six);
+    raw.WriteMatrix("data/demo_1/actions", 5, 6, -1, /*replace=*/true);
+  }
+  auto mixed = DatasetEpisodeSource::Open({four, six});
+  ASSERT_FALSE(mixed.ok());
+  EXPECT_THAT(mixed.status().message(),
+              HasSubstr("b.hdf5: demo_1: 'actions' has 6 columns but " + four.string() + ": demo_0 has 4"));
+  // within one file every demo has the same state layout
+  auto states = WriteDataset(dir / "states.hdf5", {"reach"}, 2);
+  { RawFile(states).WriteMatrix("data/demo_1/obs/state", 5, 7, -1, /*replace=*/true); }
+  EXPECT_THAT(DatasetEpisodeSource::Open({states}).status().message(),
+              HasSubstr("states.hdf5: demo_1: 'obs/state' has 7 columns but demo_0 has 39"));
+  // a filter that matches nothing names the files and what they hold
+  EpisodeSourceOptions door;
+  door.tasks = {"door-open"};
+  EXPECT_THAT(DatasetEpisodeSource::Open({four}, door).status().message(),
+              HasSubstr("no episodes to read: " + four.string() + " hold 1 demos and none of the selected tasks (they hold: reach)"));
 }
 
 TEST(SplitValidationTest, HoldsOutTheLastExpertEpisodesOfFewShotTasksOnly) {

@@ -185,6 +185,36 @@ TEST_F(LearningCliTest, TrainNamesTheFileDemoAndKeyOfABrokenDataset) {
   Result none = Cli("train " + Fixture() + " --out " + Dir("no-datasets").string());
   EXPECT_NE(none.code, 0);
   EXPECT_THAT(none.output, HasSubstr("train.datasets is empty"));
+  // env_args that is not JSON: refused before training, naming the file and the attribute
+  const fs::path bad_args = Dir("broken") / "args.hdf5";
+  fs::copy_file(Datasets() / "reach.hdf5", bad_args, fs::copy_options::overwrite_existing);
+  {
+    hid_t file = H5Fopen(bad_args.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    hid_t data = H5Gopen2(file, "data", H5P_DEFAULT);
+    H5Adelete(data, "env_args");
+    const std::string text = "{\"env_name\": ";
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, text.size());
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t attr = H5Acreate2(data, "env_args", type, space, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(H5Awrite(attr, type, text.data()), 0);
+    H5Aclose(attr);
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Gclose(data);
+    H5Fclose(file);
+  }
+  Result args = Cli("train " + Fixture() + " --datasets " + bad_args.string() + " --out " + Dir("args-run").string());
+  EXPECT_NE(args.code, 0) << args.output;
+  EXPECT_THAT(args.output, HasSubstr(bad_args.string() + ": 'data' attribute env_args is not valid JSON"));
+  EXPECT_FALSE(fs::exists(Dir("args-run") / "checkpoint")) << args.output;
+  // an empty folder: named, with what it holds
+  fs::create_directories(Dir("empty-datasets"));
+  Result empty = Cli("train " + Fixture() + " --datasets " + Dir("empty-datasets").string() + " --out " +
+                     Dir("empty-run").string());
+  EXPECT_NE(empty.code, 0);
+  EXPECT_THAT(empty.output, HasSubstr(Dir("empty-datasets").string() + ": the folder holds no *.hdf5 dataset (it holds nothing)"));
 }
 
 // a checkpoint of the fixture policy written by hand: gain 10 toward the goal

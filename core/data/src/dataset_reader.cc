@@ -86,6 +86,72 @@ struct DatasetReader::Impl {
     return (*dims)[0];
   }
 
+  // an attribute, if present, is of the kind the readers take it as
+  Status CheckAttrKind(hid_t obj, std::string_view where, std::string_view name, H5T_class_t want) const {
+    if (!internal::HasAttr(obj, name)) return OkStatus();
+    H5Id attr(H5Aopen(obj, std::string(name).c_str(), H5P_DEFAULT));
+    H5Id type(attr.valid() ? H5Aget_type(attr.get()) : H5I_INVALID_HID);
+    H5Id space(attr.valid() ? H5Aget_space(attr.get()) : H5I_INVALID_HID);
+    const H5T_class_t cls = type.valid() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+    const bool scalar = space.valid() && H5Sget_simple_extent_npoints(space.get()) == 1;
+    const bool ok = scalar && (want == H5T_STRING ? cls == H5T_STRING : (cls == H5T_INTEGER || (want == H5T_FLOAT && cls == H5T_FLOAT)));
+    if (ok) return OkStatus();
+    H5Eclear2(H5E_DEFAULT);
+    const char* kind = want == H5T_STRING ? "one string" : want == H5T_INTEGER ? "one integer" : "one number";
+    return DataLossError(std::string(where) + ": attribute '" + std::string(name) + "' is not " + kind);
+  }
+
+  // one per-step dataset: readable, numeric of 1 or 2 dimensions (images: uint8 (N, H, W, C)),
+  // one row per action, and finite when it holds floats
+  Status CheckStepDataset(hid_t g, std::string_view demo, const std::string& key, hsize_t n) const {
+    if (!IsDataset(g, key)) return DataLossError(Where(demo) + ": '" + key + "' is not a dataset");
+    H5Id set(H5Dopen2(g, key.c_str(), H5P_DEFAULT));
+    if (!set.valid()) return Hdf5Error(StatusCode::kDataLoss, Where(demo) + ": '" + key + "' cannot be opened");
+    auto dims = internal::Dims(set.get());
+    H5Id type(H5Dget_type(set.get()));
+    const H5T_class_t cls = type.valid() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+    if (!dims) return Hdf5Error(StatusCode::kDataLoss, Where(demo) + ": the shape of '" + key + "' cannot be read");
+    auto shape = [&] {
+      std::string out = "(";
+      for (size_t i = 0; i < dims->size(); ++i) out += (i ? ", " : "") + std::to_string((*dims)[i]);
+      return out + (dims->size() == 1 ? ",)" : ")");
+    };
+    if (key.ends_with(kImageSuffix)) {
+      if (dims->size() != 4 || cls != H5T_INTEGER || H5Tget_size(type.get()) != 1 || (*dims)[3] < 1 || (*dims)[3] > 4) {
+        return DataLossError(Where(demo) + ": '" + key + "' is " + shape() + (cls == H5T_INTEGER ? " integer" : " non-integer") +
+                             "; frames must be uint8 (N, H, W, C) with C 1 to 4");
+      }
+    } else {
+      if (cls != H5T_INTEGER && cls != H5T_FLOAT) {
+        return DataLossError(Where(demo) + ": '" + key + "' does not hold numbers (HDF5 type class " + std::to_string(cls) + ")");
+      }
+      if (dims->empty() || dims->size() > 2) {
+        return DataLossError(Where(demo) + ": '" + key + "' is " + (dims->empty() ? std::string("a scalar") : shape()) +
+                             "; a per-step array is (N,) or (N, D)");
+      }
+    }
+    if ((*dims)[0] != n) {
+      return DataLossError(Where(demo) + ": '" + key + "' has " + std::to_string((*dims)[0]) + " rows but 'actions' has " +
+                           std::to_string(n));
+    }
+    if (cls == H5T_FLOAT) {
+      hsize_t rows = 0, cols = 0;
+      DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> values, ReadDoubles(g, demo, key, &rows, &cols));
+      DEMOGEN_RETURN_IF_ERROR(CheckFinite(demo, key, values, cols));
+    }
+    return OkStatus();
+  }
+
+  Status CheckFinite(std::string_view demo, const std::string& key, const std::vector<double>& values, hsize_t cols) const {
+    for (size_t i = 0; i < values.size(); ++i) {
+      if (!std::isfinite(values[i])) {
+        return DataLossError(Where(demo) + ": '" + key + "' row " + std::to_string(i / cols) + " column " +
+                             std::to_string(i % cols) + " is " + (std::isnan(values[i]) ? "NaN" : "infinite"));
+      }
+    }
+    return OkStatus();
+  }
+
   Status ValidateDemo(std::string_view demo) const {
     QuietHdf5 quiet;
     DEMOGEN_ASSIGN_OR_RETURN(H5Id group, OpenDemo(demo));
@@ -96,42 +162,59 @@ struct DatasetReader::Impl {
     for (const auto& key : required) {
       if (!internal::Exists(g, key) || !IsDataset(g, key)) return NotFoundError(Where(demo) + ": missing '" + key + "'");
     }
-    // actions: the reference length, and finite
+    // the attributes learners read, when present, are of the kind they read them as
+    for (std::string_view attr : {kAttrTask, kAttrTaskGroup, kAttrInstruction, kAttrProvenance}) {
+      DEMOGEN_RETURN_IF_ERROR(CheckAttrKind(g, Where(demo), attr, H5T_STRING));
+    }
+    for (std::string_view attr : {kAttrSeed, kAttrSuccess, kAttrNumSamples}) {
+      DEMOGEN_RETURN_IF_ERROR(CheckAttrKind(g, Where(demo), attr, H5T_INTEGER));
+    }
+    // actions: the reference length, (N, A), and finite
     hsize_t n = 0, width = 0;
-    DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> actions, ReadDoubles(g, demo, std::string(kActions), &n, &width));
-    for (size_t i = 0; i < actions.size(); ++i) {
-      if (!std::isfinite(actions[i])) {
-        return DataLossError(Where(demo) + ": 'actions' row " + std::to_string(i / width) + " column " +
-                             std::to_string(i % width) + " is " + (std::isnan(actions[i]) ? "NaN" : "infinite"));
+    {
+      H5Id set(H5Dopen2(g, std::string(kActions).c_str(), H5P_DEFAULT));
+      auto dims = set.valid() ? internal::Dims(set.get()) : std::nullopt;
+      if (dims && dims->size() != 2) {
+        return DataLossError(Where(demo) + ": 'actions' has " + std::to_string(dims->size()) +
+                             " dimensions; actions are (N, A), one row per step");
       }
     }
-    auto mismatch = [&](const std::string& key, hsize_t rows) {
-      return DataLossError(Where(demo) + ": '" + key + "' has " + std::to_string(rows) +
-                           " rows but 'actions' has " + std::to_string(n));
-    };
+    DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> actions, ReadDoubles(g, demo, std::string(kActions), &n, &width));
+    DEMOGEN_RETURN_IF_ERROR(CheckFinite(demo, std::string(kActions), actions, width));
     if (auto samples = internal::ReadInt64Attr(g, kAttrNumSamples); !samples) {
       return NotFoundError(Where(demo) + ": missing attribute 'num_samples'");
     } else if (*samples != static_cast<int64_t>(n)) {
       return DataLossError(Where(demo) + ": attribute 'num_samples' is " + std::to_string(*samples) +
                            " but 'actions' has " + std::to_string(n) + " rows");
     }
-    // every per-step dataset has one row per action
+    // every per-step dataset: numeric, one row per action, finite
     std::vector<std::string> keys = {std::string(kRewards), std::string(kDones)};
     if (internal::Exists(g, std::string(kSuccesses))) keys.emplace_back(kSuccesses);
     for (std::string_view sub : {kObsGroup, kNextObsGroup}) {
       std::string s(sub);
-      if (!internal::Exists(g, s) || !IsGroup(g, s)) continue;
+      if (!internal::Exists(g, s)) continue;
+      if (!IsGroup(g, s)) return DataLossError(Where(demo) + ": '" + s + "' is not a group");
       H5Id obs(H5Gopen2(g, s.c_str(), H5P_DEFAULT));
-      for (const auto& name : LinkNames(obs.get())) keys.push_back(s + "/" + name);
+      bool listed = false;
+      auto names = LinkNames(obs.get(), &listed);
+      if (!listed) return DataLossError(Where(demo) + ": '" + s + "' cannot be listed (damaged file?)");
+      for (const auto& name : names) keys.push_back(s + "/" + name);
     }
-    for (const auto& key : keys) {
-      auto rows = Rows(g, key);
-      if (!rows) return DataLossError(Where(demo) + ": '" + key + "' is not a readable dataset");
-      if (*rows != n) return mismatch(key, *rows);
+    for (const auto& key : keys) DEMOGEN_RETURN_IF_ERROR(CheckStepDataset(g, demo, key, n));
+    // obs/state: (N, D)
+    {
+      const std::string key = std::string(kObsGroup) + "/" + std::string(kStateKey);
+      H5Id set(H5Dopen2(g, key.c_str(), H5P_DEFAULT));
+      auto dims = set.valid() ? internal::Dims(set.get()) : std::nullopt;
+      if (dims && dims->size() != 2) {
+        return DataLossError(Where(demo) + ": '" + key + "' has " + std::to_string(dims->size()) +
+                             " dimensions; states are (N, D)");
+      }
     }
     // states may be a dummy (empty) array, as in robomimic's non-robosuite datasets
     if (auto rows = Rows(g, std::string(kStates)); rows && *rows != 0 && *rows != n) {
-      return mismatch(std::string(kStates), *rows);
+      return DataLossError(Where(demo) + ": '" + std::string(kStates) + "' has " + std::to_string(*rows) +
+                           " rows but 'actions' has " + std::to_string(n));
     }
     return OkStatus();
   }
@@ -230,6 +313,9 @@ Expected<DatasetReader> DatasetReader::Open(const std::filesystem::path& path) {
   // data's attributes
   auto env_args = internal::ReadStringAttr(impl->data.get(), kAttrEnvArgs);
   if (!env_args) return DataLossError(path.string() + ": 'data' lacks the string attribute 'env_args'");
+  if (Status shape = internal::CheckEnvArgs(*env_args); !shape.ok()) {
+    return DataLossError(path.string() + ": 'data' attribute " + shape.message());
+  }
   impl->env_args = *env_args;
   auto total = internal::ReadInt64Attr(impl->data.get(), kAttrTotal);
   if (!total) return DataLossError(path.string() + ": 'data' lacks the attribute 'total'");
@@ -269,6 +355,15 @@ Expected<DemoSummary> DatasetReader::Summary(std::string_view demo) const {
   s.seed = internal::ReadUint64Attr(g, kAttrSeed).value_or(0);
   s.provenance = internal::ReadStringAttr(g, kAttrProvenance).value_or("");
   s.success = internal::ReadInt64Attr(g, kAttrSuccess).value_or(0) != 0;
+  // widths of actions and states, from their shapes
+  auto columns = [&](const std::string& key) -> int64_t {
+    if (!internal::Exists(g, key) || !IsDataset(g, key)) return 0;
+    H5Id set(H5Dopen2(g, key.c_str(), H5P_DEFAULT));
+    auto dims = set.valid() ? internal::Dims(set.get()) : std::nullopt;
+    return dims && dims->size() == 2 ? static_cast<int64_t>((*dims)[1]) : 0;
+  };
+  s.action_dim = columns(std::string(kActions));
+  s.state_dim = columns(std::string(kObsGroup) + "/" + std::string(kStateKey));
   // cameras: obs/<camera>_image datasets
   const std::string obs(kObsGroup);
   if (internal::Exists(g, obs) && IsGroup(g, obs)) {

@@ -27,27 +27,9 @@ using internal::QuietHdf5;
 using internal::CreateGroup;
 using internal::SyncPath;
 using internal::UtcTimestamp;
+using internal::CheckEnvArgs;
 
 namespace {
-
-// checks robomimic's env_args shape: {"env_name": str, "type": int, "env_kwargs": {...}}
-Status CheckEnvArgs(const std::string& text) {
-  nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return InvalidArgumentError("env_args is not valid JSON: " + text);
-  if (!j.is_object()) return InvalidArgumentError("env_args must be a JSON object: " + text);
-  if (!j.contains("env_name") || !j["env_name"].is_string()) {
-    return InvalidArgumentError("env_args lacks the string 'env_name' (robomimic needs it): " + text);
-  }
-  if (!j.contains("type") || !j["type"].is_number_integer()) {
-    return InvalidArgumentError(
-        "env_args lacks the integer 'type' (robomimic's EnvType: 1 robosuite, 2 gym, 3 ig_momart): " +
-        text);
-  }
-  if (!j.contains("env_kwargs") || !j["env_kwargs"].is_object()) {
-    return InvalidArgumentError("env_args lacks the object 'env_kwargs': " + text);
-  }
-  return OkStatus();
-}
 
 // the shape of one camera's frames, fixed by the first frame of the dataset
 struct CameraShape {

@@ -60,15 +60,22 @@ Expected<std::vector<fs::path>> ExpandPath(const fs::path& path) {
 
 Expected<DatasetEpisodeSource> DatasetEpisodeSource::Open(const std::vector<fs::path>& paths,
                                                           const EpisodeSourceOptions& options) {
-  if (paths.empty()) return InvalidArgumentError("no dataset files given");
+  if (paths.empty()) {
+    return InvalidArgumentError("no dataset files given (name a robomimic HDF5 file written by `demogen collect` or "
+                                "`demogen label`, or the folder holding them)");
+  }
   DatasetEpisodeSource source;
   source.camera_ = options.camera;
   const std::set<std::string> keep(options.tasks.begin(), options.tasks.end());
   size_t seen = 0;
   std::set<std::string> seen_tasks;
+  std::vector<std::string> opened;  // the files read, for an error that finds nothing
+  int64_t action_dim = 0;           // the action width of the first demo, and where it is
+  std::string action_where;
   for (const fs::path& given : paths) {
     DEMOGEN_ASSIGN_OR_RETURN(std::vector<fs::path> files, ExpandPath(given));
     for (const fs::path& file : files) {
+      opened.push_back(file.string());
       auto reader = DatasetReader::Open(file);
       if (!reader.ok()) return AsBadEpisode(reader.status());
       auto shared = std::make_shared<const DatasetReader>(std::move(*reader));
@@ -79,13 +86,38 @@ Expected<DatasetEpisodeSource> DatasetEpisodeSource::Open(const std::vector<fs::
       source.cameras_.push_back(*camera);
       const auto labelled = shared->attributes().find(std::string(kAttrLabelledStates));
       const bool placeholder_states = labelled != shared->attributes().end() && labelled->second == "none";
-      // index the demos from their attributes; arrays are read later, one demo at a time
+      // index the demos from their attributes, each validated whole (keys, shapes, types,
+      // finite values, lengths); frames are read later, one demo at a time
+      std::string file_state_demo;  // the first demo of this file, whose state width the others share
+      int64_t file_state_dim = 0;
       for (const std::string& demo : shared->demos()) {
         auto summary = shared->Summary(demo);
         if (!summary.ok()) return AsBadEpisode(summary.status());
         ++seen;
         seen_tasks.insert(summary->task.name);
         if (!keep.empty() && keep.count(summary->task.name) == 0) continue;
+        DEMOGEN_RETURN_IF_ERROR(AsBadEpisode(shared->ValidateDemo(demo)));
+        // one action space across every file; one state layout within a file (labelled and
+        // expert datasets may differ: a labeler gives the states it can see)
+        if (action_dim == 0) {
+          action_dim = summary->action_dim;
+          action_where = file.string() + ": " + demo;
+        } else if (summary->action_dim != action_dim) {
+          return InvalidArgumentError(file.string() + ": " + demo + ": 'actions' has " +
+                                      std::to_string(summary->action_dim) + " columns but " + action_where + " has " +
+                                      std::to_string(action_dim) +
+                                      " (datasets of different robots or action spaces cannot be mixed)");
+        }
+        if (!placeholder_states) {
+          if (file_state_demo.empty()) {
+            file_state_demo = demo;
+            file_state_dim = summary->state_dim;
+          } else if (summary->state_dim != file_state_dim) {
+            return InvalidArgumentError(file.string() + ": " + demo + ": 'obs/state' has " +
+                                        std::to_string(summary->state_dim) + " columns but " + file_state_demo +
+                                        " has " + std::to_string(file_state_dim) + " (fix: re-create the dataset)");
+          }
+        }
         Entry entry;
         entry.file = file_index;
         entry.demo = demo;
@@ -109,8 +141,12 @@ Expected<DatasetEpisodeSource> DatasetEpisodeSource::Open(const std::vector<fs::
   if (source.entries_.empty()) {
     std::string tasks;
     for (const auto& t : seen_tasks) tasks += (tasks.empty() ? "" : ", ") + t;
-    return InvalidArgumentError("no episodes to read: the datasets hold " + std::to_string(seen) + " demos" +
-                                (keep.empty() ? std::string() : " and none of the selected tasks (they hold: " + tasks + ")"));
+    std::string files;
+    for (size_t i = 0; i < opened.size() && i < 8; ++i) files += (i ? ", " : "") + opened[i];
+    if (opened.size() > 8) files += ", ... (" + std::to_string(opened.size()) + " files)";
+    return InvalidArgumentError("no episodes to read: " + files + " hold " + std::to_string(seen) + " demos" +
+                                (keep.empty() ? std::string() : " and none of the selected tasks (they hold: " +
+                                                                    (tasks.empty() ? std::string("none") : tasks) + ")"));
   }
   return source;
 }

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <ctime>
 
+#include <nlohmann/json.hpp>
+
 #include "demogen/core/data/dataset_layout.h"
 
 namespace demogen::core::data::internal {
@@ -295,6 +297,24 @@ std::string UtcTimestamp() {
   char buffer[32];
   std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buffer;
+}
+
+Status CheckEnvArgs(std::string_view text) {
+  const std::string shown(text.substr(0, 200));
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return InvalidArgumentError("env_args is not valid JSON: " + shown);
+  if (!j.is_object()) return InvalidArgumentError("env_args must be a JSON object: " + shown);
+  if (!j.contains("env_name") || !j["env_name"].is_string()) {
+    return InvalidArgumentError("env_args lacks the string 'env_name' (robomimic needs it): " + shown);
+  }
+  if (!j.contains("type") || !j["type"].is_number_integer()) {
+    return InvalidArgumentError(
+        "env_args lacks the integer 'type' (robomimic's EnvType: 1 robosuite, 2 gym, 3 ig_momart): " + shown);
+  }
+  if (!j.contains("env_kwargs") || !j["env_kwargs"].is_object()) {
+    return InvalidArgumentError("env_args lacks the object 'env_kwargs': " + shown);
+  }
+  return OkStatus();
 }
 
 }  // namespace demogen::core::data::internal

@@ -109,6 +109,9 @@ std::optional<int64_t> DemoIndex(std::string_view name);
 /// Flushes a file or folder to disk (a commit by rename is only as durable as this).
 Status SyncPath(const std::filesystem::path& path);
 
+/// Checks robomimic's env_args shape: {"env_name": str, "type": int, "env_kwargs": {...}}.
+Status CheckEnvArgs(std::string_view text);
+
 /// The current UTC time, "2026-12-12T05:42:36Z".
 std::string UtcTimestamp();
 

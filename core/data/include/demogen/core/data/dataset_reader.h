@@ -27,6 +27,8 @@ struct DemoSummary {
   std::string provenance;
   bool success = false;         // the `success` attribute (false when absent)
   std::vector<std::string> cameras;  // cameras with an obs/<camera>_image dataset, sorted
+  int64_t action_dim = 0;       // columns of `actions` (0 when it is not (N, A))
+  int64_t state_dim = 0;        // columns of `obs/state` (0 when it is not (N, D))
 };
 
 /// The shape of one camera's frames.
@@ -41,7 +43,9 @@ struct FrameShape {
 class DatasetReader {
  public:
   /// Opens `path` read-only. Refuses a file without the root attribute `complete` = 1 (a write
-  /// that never committed) and a file without the `data` group.
+  /// that never committed), a file without the `data` group, and `data` attributes a reader
+  /// relies on that are missing or malformed (`env_args` must be robomimic's JSON object with
+  /// env_name, type and env_kwargs; `total` an integer).
   static Expected<DatasetReader> Open(const std::filesystem::path& path);
 
   DatasetReader(DatasetReader&&) noexcept;
@@ -65,9 +69,12 @@ class DatasetReader {
   /// Attributes, length and cameras of one demo.
   Expected<DemoSummary> Summary(std::string_view demo) const;
 
-  /// Checks one demo: required keys present (actions, obs/state, rewards, dones), every
-  /// per-step dataset (obs/*, next_obs/*, rewards, dones, successes, states) as long as
-  /// `actions` and `num_samples`, and no NaN or infinite action.
+  /// Checks one demo: required keys present (actions, obs/state, rewards, dones); the demo's
+  /// attributes of the kinds readers take them as (task, task_group, instruction, provenance
+  /// strings; seed, success, num_samples integers); actions (N, A) and obs/state (N, D); every
+  /// per-step dataset (obs/*, next_obs/*, rewards, dones, successes, states) numeric, (N,) or
+  /// (N, D) (frames uint8 (N, H, W, C)), as long as `actions` and `num_samples`; and no NaN or
+  /// infinite value in any of them. Every error names the file, the demo and the key.
   Status ValidateDemo(std::string_view demo) const;
   /// ValidateDemo() for every demo, and `total` equal to the sum of their lengths.
   Status Validate() const;

@@ -36,12 +36,16 @@ struct EpisodeSourceOptions {
 /// the open files. Not thread-safe (as EpisodeSource).
 class DatasetEpisodeSource final : public EpisodeSource {
  public:
-  /// Opens every file (a folder stands for its *.hdf5 files, sorted) and indexes its demos in
-  /// file order. InvalidArgument naming the path for a missing or unreadable file, and when
-  /// nothing is left after the task filter.
   /// An empty source.
   DatasetEpisodeSource() = default;
 
+  /// Opens every file (a folder stands for its *.hdf5 files, sorted) and indexes its demos in
+  /// file order, validating every demo it keeps whole (DatasetReader::ValidateDemo: keys,
+  /// attributes, shapes, types, finite values, lengths) before anything trains on it.
+  /// InvalidArgument naming the file, the demo and the key for a missing, unreadable or broken
+  /// file or demo; for demos whose action widths differ (naming both); for demos of one file
+  /// whose state widths differ; for a folder without datasets (saying what it holds); and when
+  /// nothing is left after the task filter (naming the files and the tasks they hold).
   static Expected<DatasetEpisodeSource> Open(const std::vector<std::filesystem::path>& paths,
                                              const EpisodeSourceOptions& options = {});
 
