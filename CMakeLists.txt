@@ -12,6 +12,11 @@ endif()
 
 option(DEMOGEN_BUILD_TESTS "Build the test suite" ON)
 option(DEMOGEN_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# OFF leaves out the plugins built on libtorch (labeler-idm, labeler-pose, the policies) and the
+# tests that need them: the sanitizer presets' quick trees (libtorch headers are most of a
+# build's time)
+option(DEMOGEN_WITH_TORCH "Build the libtorch plugins and their tests" ON)
+set(DEMOGEN_TORCH_PLUGINS labeler-idm labeler-pose policy-bc policy-common policy-lcbc policy-rt1)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -1,6 +1,10 @@
 # First-party plugins, one folder each, built exactly as a third party's would be.
 file(GLOB _plugin_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(_dir IN LISTS _plugin_dirs)
+  get_filename_component(_name ${_dir} NAME)
+  if(NOT DEMOGEN_WITH_TORCH AND _name IN_LIST DEMOGEN_TORCH_PLUGINS)
+    continue()
+  endif()
   if(IS_DIRECTORY ${_dir} AND EXISTS ${_dir}/CMakeLists.txt)
     add_subdirectory(${_dir})
   endif()

@@ -24,5 +24,6 @@ target_link_libraries(demogen_sdk PRIVATE $<BUILD_INTERFACE:demogen_toml>)
 
 install(TARGETS demogen_sdk EXPORT demogenTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# toml_parse.h is the engine's own (the parse its TOML readers share), not the SDK's
+install(DIRECTORY include/demogen DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN toml_parse.h EXCLUDE)
 install(FILES ${CMAKE_BINARY_DIR}/generated/demogen/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/demogen)

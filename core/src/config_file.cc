@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "demogen/core/text.h"
+#include "demogen/toml_parse.h"
 
 namespace demogen::core {
 namespace fs = std::filesystem;
@@ -52,7 +53,7 @@ void MergeInto(toml::table* base, const toml::table& overlay) {
 namespace {
 
 Expected<toml::table> ParseFile(const std::string& path, std::string_view text) {
-  toml::parse_result result = toml::parse(text, path);
+  toml::parse_result result = demogen::ParseToml(text, path);
   if (!result) {
     const auto& e = result.error();
     return InvalidArgumentError(path + ":" + std::to_string(e.source().begin.line) + ":" +
@@ -140,7 +141,7 @@ Status ApplyOverride(ConfigDocument* doc, std::string_view assignment, const std
   // the value: a TOML value if it parses as one, else a plain string
   toml::table holder;
   const std::string doc_text = "v = " + value;
-  toml::parse_result parsed = toml::parse(std::string_view(doc_text), std::string_view("--set"));
+  toml::parse_result parsed = demogen::ParseToml(std::string_view(doc_text), std::string_view("--set"));
   if (parsed && parsed.table().get("v") != nullptr) {
     holder.insert_or_assign("v", *parsed.table().get("v"));
   } else {

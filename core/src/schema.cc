@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "demogen/core/text.h"
+#include "demogen/toml_parse.h"
 
 namespace demogen::core {
 namespace {
@@ -99,7 +100,7 @@ std::string JoinPath(const std::string& prefix, std::string_view key) {
 
 Expected<Schema> Schema::Parse(std::string_view text, std::string_view source) {
   Schema schema;
-  toml::parse_result result = toml::parse(text, source);
+  toml::parse_result result = demogen::ParseToml(text, source);
   if (!result) {
     const auto& e = result.error();
     return InvalidArgumentError(std::string(source) + ":" + std::to_string(e.source().begin.line) +

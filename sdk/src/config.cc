@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "config_impl.h"
+#include "demogen/toml_parse.h"
 
 namespace demogen {
 inline namespace v1 {
@@ -68,7 +69,7 @@ Config::Config(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {
 }
 
 Expected<Config> Config::Parse(std::string_view toml_text, std::string_view source) {
-  toml::parse_result result = toml::parse(toml_text, source);
+  toml::parse_result result = demogen::ParseToml(toml_text, source);
   if (!result) {
     const toml::parse_error& e = result.error();
     std::ostringstream msg;

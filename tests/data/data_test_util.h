@@ -70,6 +70,27 @@ inline std::vector<double> MakeAction(int demo, int t) {
   return {0.1 * (t % 10) - 0.5, -0.25 + 0.01 * demo, 0.125, t % 2 == 0 ? -1.0 : 1.0};
 }
 
+/// The sanitizer this test binary was built with ("AddressSanitizer", "ThreadSanitizer"), or
+/// nullptr. A sanitizer's own memory (ASan's quarantine of freed blocks and shadow memory,
+/// TSan's shadow) makes a process's RSS measure the sanitizer, not the code under test.
+inline const char* SanitizerName() {
+#if defined(__SANITIZE_ADDRESS__)
+  return "AddressSanitizer";
+#elif defined(__SANITIZE_THREAD__)
+  return "ThreadSanitizer";
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  return "AddressSanitizer";
+#elif __has_feature(thread_sanitizer)
+  return "ThreadSanitizer";
+#else
+  return nullptr;
+#endif
+#else
+  return nullptr;
+#endif
+}
+
 /// Peak resident set size of this process in KiB (VmHWM), or -1.
 inline long PeakRssKiB() {
   std::ifstream status("/proc/self/status");

@@ -104,15 +104,25 @@ void Report(const char* what, const StreamFigures& f, double bound_mib) {
   ::testing::Test::RecordProperty("file_mib", std::to_string(f.file_mib));
 }
 
+// the memory bound, unless a sanitizer's own memory is in the figure (then the test says so
+// and is reported as skipped, after everything else it checks)
+void ExpectWithinBound(const StreamFigures& f, double bound_mib) {
+  if (const char* sanitizer = testing::SanitizerName()) {
+    GTEST_SKIP() << "peak RSS bound not checked under " << sanitizer
+                 << ": its quarantine and shadow memory keep freed and touched memory resident, so the "
+                 << f.growth_mib << " MiB growth measures the sanitizer (the release build checks the bound)";
+  }
+  EXPECT_LT(f.growth_mib, bound_mib) << "peak RSS grew by " << f.growth_mib << " MiB while writing " << f.raw_mib
+                                     << " MiB of frames";
+}
+
 TEST(DatasetStreamingTest, PeakMemoryDoesNotGrowWithTheNumberOfDemos) {
   // 50 demos x 100 frames of 128x128 RGB: 234 MiB of raw frames
   ScratchDir dir;
   const double bound_mib = 24;
   StreamFigures f = WriteAndMeasure(dir / "many.hdf5", 50, 100, 128);
   Report("50 demos x 100 frames 128x128", f, bound_mib);
-  EXPECT_LT(f.growth_mib, bound_mib) << "peak RSS grew by " << f.growth_mib << " MiB while writing "
-                                     << f.raw_mib << " MiB of frames";
-  // and the file reads back
+  // the file reads back
   auto reader = DatasetReader::Open(dir / "many.hdf5");
   ASSERT_TRUE(reader.ok()) << reader.status().ToString();
   EXPECT_EQ(reader->demos().size(), 50u);
@@ -122,6 +132,7 @@ TEST(DatasetStreamingTest, PeakMemoryDoesNotGrowWithTheNumberOfDemos) {
   expected.pixels.resize(128 * 128 * 3);
   FillFrame(expected, 37, 63);
   EXPECT_EQ(reader->ReadFrame("demo_37", "corner", 63)->pixels, expected.pixels);
+  ExpectWithinBound(f, bound_mib);
 }
 
 TEST(DatasetStreamingTest, PeakMemoryDoesNotGrowWithTheLengthOfADemo) {
@@ -130,8 +141,10 @@ TEST(DatasetStreamingTest, PeakMemoryDoesNotGrowWithTheLengthOfADemo) {
   const double bound_mib = 16;
   StreamFigures f = WriteAndMeasure(dir / "long.hdf5", 1, 500, 256);
   Report("1 demo x 500 frames 256x256", f, bound_mib);
-  EXPECT_LT(f.growth_mib, bound_mib) << "peak RSS grew by " << f.growth_mib << " MiB while writing "
-                                     << f.raw_mib << " MiB of frames";
+  auto reader = DatasetReader::Open(dir / "long.hdf5");
+  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+  EXPECT_EQ(reader->total(), 500);
+  ExpectWithinBound(f, bound_mib);
 }
 
 }  // namespace

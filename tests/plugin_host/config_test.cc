@@ -83,6 +83,32 @@ TEST(ConfigFileTest, SyntaxErrorNamesFileLineAndColumn) {
   EXPECT_THAT(doc.status().message(), HasSubstr("bad.toml:2:"));
 }
 
+// toml++ 3.3.0 (Debian 12) classifies a non-ASCII code point as whitespace or not through a
+// table that reaches __builtin_unreachable() for most of U+00A1..U+0499 and some others
+// (marzer/tomlplusplus#295, fixed upstream by #305; the task_toml and run_config fuzz targets
+// found it, their reproducers are in tests/fuzz/corpus/). demogen::ParseToml
+// (demogen/toml_parse.h) swaps those code points out for the parse and back in its result:
+// text in strings and quoted keys, a syntax error anywhere else, under every sanitizer.
+TEST(ConfigFileTest, NonAsciiTextParsesAsTomlSays) {
+  auto doc = LoadConfigText("# caf\u00e9\nname = \"caf\u00e9 \u00a7 \u0416\"\n\"cl\u00e9\" = 1\n"
+                            "s = \"\"\"\\\n\u00a7\"\"\"\n", "utf8.toml");
+  ASSERT_TRUE(doc.ok()) << doc.status().ToString();
+  EXPECT_EQ(doc->table["name"].value_or(std::string()), "caf\u00e9 \u00a7 \u0416");
+  EXPECT_EQ(doc->table["cl\u00e9"].value_or(int64_t{0}), 1);
+  EXPECT_EQ(doc->table["s"].value_or(std::string()), "\u00a7");
+  // a table under such a key, an array of such strings, and the error text of a bad value
+  auto nested = LoadConfigText("[\"t\u00e9\"]\nx = [\"\u00e9\", \"\u2d00\"]\n[\"t\u00e9\".\"\u00fc\"]\ny = 2\n", "utf8.toml");
+  ASSERT_TRUE(nested.ok()) << nested.status().ToString();
+  EXPECT_EQ(nested->table["t\u00e9"]["x"][1].value_or(std::string()), "\u2d00");
+  EXPECT_EQ(nested->table["t\u00e9"]["\u00fc"]["y"].value_or(int64_t{0}), 2);
+  EXPECT_EQ(nested->table.size(), 1u);
+  for (const char* text : {"x = 1\u00e9\n", "\u00e9 = 1\n", "x\u00e9 = 1\n", "x = true\u00a7\n"}) {
+    auto bad = LoadConfigText(text, "utf8.toml");
+    ASSERT_FALSE(bad.ok()) << text;
+    EXPECT_THAT(bad.status().message(), HasSubstr("utf8.toml:1:")) << text;
+  }
+}
+
 TEST(ConfigFileTest, BadOverrideIsExplained) {
   auto doc = LoadConfigText("[engine]\nseed = 1\n", "t.toml");
   ASSERT_TRUE(doc.ok());

@@ -17,6 +17,7 @@
 #include "demogen/core/text.h"
 #include "demogen/kinematics.h"
 #include "demogen/plan.h"
+#include "demogen/toml_parse.h"
 
 namespace demogen::core::tasks {
 namespace fs = std::filesystem;
@@ -130,7 +131,7 @@ Status MergeFile(const std::string& file, std::string_view text, MergedDocument*
     return InvalidArgumentError("task file include cycle: " + Join(*stack, " -> ") + " -> " + file +
                                 "; remove one of the includes");
   }
-  toml::parse_result parsed = toml::parse(text, file);
+  toml::parse_result parsed = demogen::ParseToml(text, file);
   if (!parsed) {
     const auto& e = parsed.error();
     return InvalidArgumentError(file + ":" + std::to_string(e.source().begin.line) + ":" +

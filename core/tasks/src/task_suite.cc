@@ -4,10 +4,13 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include <toml++/toml.h>
 
 #include "demogen/core/text.h"
+#include "demogen/toml_parse.h"
 
 namespace demogen::core::tasks {
 namespace fs = std::filesystem;
@@ -74,7 +77,9 @@ Expected<TaskSuite> TaskSuite::Load(const std::string& directory) {
   // the named sets
   const std::string sets_file = (fs::path(suite.directory_) / "sets.toml").string();
   if (fs::exists(sets_file)) {
-    toml::parse_result parsed = toml::parse_file(sets_file);
+    std::ifstream in(sets_file, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    toml::parse_result parsed = demogen::ParseToml(text, sets_file);
     if (!parsed) {
       const auto& e = parsed.error();
       errors.push_back(sets_file + ":" + std::to_string(e.source().begin.line) + ":" +

@@ -45,7 +45,7 @@ class DatasetReader {
   /// Opens `path` read-only. Refuses a file without the root attribute `complete` = 1 (a write
   /// that never committed), a file without the `data` group, and `data` attributes a reader
   /// relies on that are missing or malformed (`env_args` must be robomimic's JSON object with
-  /// env_name, type and env_kwargs; `total` an integer).
+  /// env_name, type and env_kwargs; `total` a number).
   static Expected<DatasetReader> Open(const std::filesystem::path& path);
 
   DatasetReader(DatasetReader&&) noexcept;
