@@ -23,6 +23,11 @@ using internal::IsGroup;
 using internal::LinkNames;
 using internal::StringAttrs;
 
+// what a demo can hold: 2^27 values in one low-dimensional array (1 GiB of doubles), frames of
+// at most 16384 pixels a side
+constexpr hsize_t kMaxArrayValues = hsize_t{1} << 27;
+constexpr hsize_t kMaxFrameSide = 16384;
+
 struct DatasetReader::Impl {
   std::filesystem::path path;
   H5Id file;
@@ -65,6 +70,11 @@ struct DatasetReader::Impl {
     }
     *rows = (*dims)[0];
     *cols = dims->size() == 2 ? (*dims)[1] : 1;
+    // a damaged header can claim any shape: refuse what no demo holds before allocating it
+    if (*cols != 0 && *rows > kMaxArrayValues / *cols) {
+      return DataLossError(Where(demo) + ": '" + key + "' claims " + std::to_string(*rows) + " x " +
+                           std::to_string(*cols) + " values, more than a demo holds (damaged file?)");
+    }
     std::vector<double> values(static_cast<size_t>(*rows * *cols));
     if (!values.empty() &&
         H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
@@ -241,6 +251,11 @@ struct DatasetReader::Impl {
     if (!set.valid()) return Hdf5Error(StatusCode::kDataLoss, Where(demo) + ": cannot open '" + key + "'");
     auto dims = internal::Dims(set.get());
     if (!dims || dims->size() != 4) return DataLossError(Where(demo) + ": '" + key + "' is not (N, H, W, C)");
+    if ((*dims)[1] > kMaxFrameSide || (*dims)[2] > kMaxFrameSide || (*dims)[3] > 4) {
+      return DataLossError(Where(demo) + ": '" + key + "' claims " + std::to_string((*dims)[1]) + " x " +
+                           std::to_string((*dims)[2]) + " x " + std::to_string((*dims)[3]) +
+                           " frames (at most " + std::to_string(kMaxFrameSide) + " pixels a side, 4 channels; damaged file?)");
+    }
     H5Id type(H5Dget_type(set.get()));
     if (H5Tget_class(type.get()) != H5T_INTEGER || H5Tget_size(type.get()) != 1) {
       return DataLossError(Where(demo) + ": '" + key + "' is not uint8");

@@ -389,6 +389,21 @@ const std::vector<std::string>& FramesReader::demos() const { return impl_->demo
 int64_t FramesReader::total() const { return impl_->total; }
 const std::map<std::string, std::string>& FramesReader::attributes() const { return impl_->attributes; }
 
+namespace {
+
+// a damaged header can claim any frame size: refuse what no video holds before allocating it
+Status CheckFrameShape(const std::vector<hsize_t>& dims, const std::string& where, std::string_view key) {
+  constexpr hsize_t kMaxSide = 16384;
+  if (dims[1] == 0 || dims[2] == 0 || dims[1] > kMaxSide || dims[2] > kMaxSide || dims[3] < 1 || dims[3] > 4) {
+    return DataLossError(where + ": '" + std::string(key) + "' claims " + std::to_string(dims[1]) + " x " +
+                         std::to_string(dims[2]) + " x " + std::to_string(dims[3]) +
+                         " frames (1 to 16384 pixels a side, 1 to 4 channels; damaged file?)");
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
 Expected<FramesDemoSummary> FramesReader::Summary(const std::string& demo) const {
   QuietHdf5 quiet;
   DEMOGEN_ASSIGN_OR_RETURN(H5Id group, impl_->OpenDemo(demo));
@@ -407,6 +422,7 @@ Expected<FramesDemoSummary> FramesReader::Summary(const std::string& demo) const
   H5Id frames(H5Dopen2(g, std::string(kFrames).c_str(), H5P_DEFAULT));
   auto dims = frames.valid() ? internal::Dims(frames.get()) : std::nullopt;
   if (!dims || dims->size() != 4) return DataLossError(impl_->Where(demo) + ": 'frames' is not an (N, H, W, C) array");
+  DEMOGEN_RETURN_IF_ERROR(CheckFrameShape(*dims, impl_->Where(demo), "frames"));
   s.num_frames = static_cast<int64_t>((*dims)[0]);
   s.height = static_cast<int>((*dims)[1]);
   s.width = static_cast<int>((*dims)[2]);
@@ -423,6 +439,10 @@ Expected<FramesDemoSummary> FramesReader::Summary(const std::string& demo) const
     H5Id set(H5Dopen2(g, std::string(kSampledFrames).c_str(), H5P_DEFAULT));
     auto sdims = set.valid() ? internal::Dims(set.get()) : std::nullopt;
     if (!sdims || sdims->size() != 1) return DataLossError(impl_->Where(demo) + ": 'sampled_frames' is not a list");
+    if ((*sdims)[0] > (*dims)[0]) {
+      return DataLossError(impl_->Where(demo) + ": 'sampled_frames' holds " + std::to_string((*sdims)[0]) +
+                           " indices, more than the " + std::to_string((*dims)[0]) + " frames");
+    }
     s.sampled_frames.resize((*sdims)[0]);
     if (!s.sampled_frames.empty() &&
         H5Dread(set.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, s.sampled_frames.data()) < 0) {
@@ -457,6 +477,7 @@ Expected<Image> FramesReader::ReadFrame(const std::string& demo, int64_t t, bool
   H5Id set(H5Dopen2(group.get(), key.c_str(), H5P_DEFAULT));
   auto dims = set.valid() ? internal::Dims(set.get()) : std::nullopt;
   if (!dims || dims->size() != 4) return DataLossError(impl_->Where(demo) + ": '" + key + "' is not an (N, H, W, C) array");
+  DEMOGEN_RETURN_IF_ERROR(CheckFrameShape(*dims, impl_->Where(demo), key));
   if (t < 0 || static_cast<hsize_t>(t) >= (*dims)[0]) {
     return OutOfRangeError(impl_->Where(demo) + ": frame " + std::to_string(t) + " of '" + key + "' is outside 0.." +
                            std::to_string(static_cast<int64_t>((*dims)[0]) - 1));
