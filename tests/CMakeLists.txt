@@ -2,16 +2,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# demogen_add_test(<name> SOURCES <files...> [LINK <libs...>])
+# demogen_add_test(<name> SOURCES <files...> [LINK <libs...>] [ENVIRONMENT <VAR=value...>])
 function(demogen_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LINK" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LINK;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gmock GTest::gtest_main ${ARG_LINK})
   target_compile_definitions(${name} PRIVATE
     DEMOGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     DEMOGEN_BINARY_DIR="${PROJECT_BINARY_DIR}"
     DEMOGEN_PLUGIN_DIR="${DEMOGEN_PLUGIN_OUTPUT_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+  set(_environment OPENBLAS_NUM_THREADS=1 ${ARG_ENVIRONMENT})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${_environment}")
 endfunction()
 
 # the tests of the libtorch plugins, and those that run a whole pipeline with them (left out

@@ -38,5 +38,7 @@ demogen_add_plugin(simulator-bullet
   LINK demogen_bullet_physics)
 
 # env-steps/s of a representative scene, printed beside the numbers it stands against
-add_executable(bench-simulator-bullet bench/bullet_bench.cc)
-target_link_libraries(bench-simulator-bullet PRIVATE demogen_bullet_physics)
+if(DEMOGEN_BUILD_BENCHMARKS)
+  add_executable(bench-simulator-bullet bench/bullet_bench.cc)
+  target_link_libraries(bench-simulator-bullet PRIVATE demogen_bullet_physics)
+endif()

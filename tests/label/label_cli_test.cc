@@ -352,6 +352,7 @@ TEST_F(LabelCliTest, LearnedLabelerTrainsLabelsAndIsMeasured) {
 #endif
 
 // the trajectory bound reads the same datasets, in idm-table's layout, and names what it cannot read
+#ifdef DEMOGEN_HAVE_LABELER_POSE
 TEST_F(LabelCliTest, ALabelerTrainedWithItsDefaultConfigLabels) {
   // no --set dynamics_labeler.config.*: the train run resolves the plugin's defaults into an
   // inline table, which the label run must read back (the pose oracle trains in seconds)
@@ -376,6 +377,7 @@ TEST_F(LabelCliTest, ALabelerTrainedWithItsDefaultConfigLabels) {
   EXPECT_EQ((*camera)->width, 32);
   EXPECT_DOUBLE_EQ((*camera)->distance, 1.25);
 }
+#endif
 
 TEST_F(LabelCliTest, IdmBoundMeasuresTheTrueTrajectoryOfTheDatasets) {
   const std::string tool = std::string(DEMOGEN_PYTHON3) + " " + DEMOGEN_IDM_BOUND;

@@ -147,6 +147,21 @@ class RawFile {
     H5Dclose(set);
     H5Sclose(space);
   }
+  // replaces a dataset with a chunked one of shape `dims` that holds no data (HDF5 allocates
+  // nothing until written): a header that claims more than any demo holds
+  void ClaimShape(const std::string& name, const std::vector<hsize_t>& dims, hid_t type) {
+    Delete(name);
+    std::vector<hsize_t> chunk(dims.size(), 1);
+    chunk.back() = dims.back() < 4 ? dims.back() : 4;
+    hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+    hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(plist, static_cast<int>(chunk.size()), chunk.data());
+    hid_t set = H5Dcreate2(id_, name.c_str(), type, space, H5P_DEFAULT, plist, H5P_DEFAULT);
+    ASSERT_GE(set, 0) << name;
+    H5Dclose(set);
+    H5Pclose(plist);
+    H5Sclose(space);
+  }
   // replaces a dataset with `rows` fixed-length strings
   void WriteStrings(const std::string& name, hsize_t rows) {
     Delete(name);
@@ -331,6 +346,15 @@ TEST(DatasetEpisodeSourceTest, BrokenDemosAreRefusedAtOpenNamingFileDemoAndKey) 
               HasSubstr("flat-actions.hdf5: demo_1: 'actions' has 1 dimensions; actions are (N, A)"));
   EXPECT_THAT(RefusalOf(dir, "frames", [](RawFile& r) { r.WriteMatrix("data/demo_1/obs/corner_image", 5, 3, -1); }),
               HasSubstr("frames.hdf5: demo_1: 'obs/corner_image' is (5, 3) non-integer; frames must be uint8 (N, H, W, C)"));
+  // a damaged header's shape is refused before anything is allocated for it
+  EXPECT_THAT(RefusalOf(dir, "huge-actions",
+                        [](RawFile& r) { r.ClaimShape("data/demo_1/actions", {hsize_t{1} << 40, 4}, H5T_IEEE_F64LE); }),
+              HasSubstr("huge-actions.hdf5: demo_1: 'actions' claims 1099511627776 x 4 values, more than a demo holds"));
+  EXPECT_THAT(RefusalOf(dir, "huge-frames",
+                        [](RawFile& r) {
+                          r.ClaimShape("data/demo_1/obs/agentview_image", {5, 100000, 100000, 3}, H5T_STD_U8LE);
+                        }),
+              HasSubstr("huge-frames.hdf5: demo_1: 'obs/agentview_image' claims 100000 x 100000 x 3 frames"));
   // attributes of the wrong kind are not read as absent
   EXPECT_THAT(RefusalOf(dir, "task-attr", [](RawFile& r) { r.SetIntAttr("data/demo_1", "task", 3); }),
               HasSubstr("task-attr.hdf5: demo_1: attribute 'task' is not one string"));
