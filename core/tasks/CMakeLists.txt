@@ -7,7 +7,8 @@ add_library(demogen_tasks SHARED
   src/task_env.cc
   src/expert.cc
   src/knowledge.cc
-  src/recording_simulator.cc)
+  src/recording_simulator.cc
+  src/demo_judge.cc)
 add_library(demogen::tasks ALIAS demogen_tasks)
 set_target_properties(demogen_tasks PROPERTIES
   OUTPUT_NAME demogen_tasks

@@ -18,7 +18,7 @@ run() {  # OUT [flags...]
   "$demogen" experiment "$work/tiny.toml" --out "$out" "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
 }
 
-# 1. the whole experiment: 10 stages, the tables
+# 1. the whole experiment: 11 stages, the tables
 run "$work/a"
 for f in results.json results.md stages.json config.resolved.toml run.log; do
   [ -s "$work/a/$f" ] || { echo "experiment: $f missing"; exit 1; }
@@ -31,7 +31,7 @@ import json, sys
 d = sys.argv[1]
 r = json.load(open(d + "/results.json"))
 stages = json.load(open(d + "/stages.json"))
-assert len(stages) == 10 and not any(s["cached"] for s in stages), [(s["label"], s["cached"]) for s in stages]
+assert len(stages) == 11 and not any(s["cached"] for s in stages), [(s["label"], s["cached"]) for s in stages]
 (split,) = r["splits"]
 assert split["zero_shot_tasks"] == ["drawer-close"] and split["few_shot_tasks"] == ["drawer-open"], split
 assert split["generated"]["drawer-close"]["demos"] == 3, split["generated"]
@@ -46,9 +46,39 @@ assert not r["provenance"]["labeler_oracle"]
 labels = split["labels"]["drawer-close"]   # Table 5: measured against the recorded actions
 assert len(labels["agreement"]) == 4 and all(0 <= a <= 1 for a in labels["agreement"]), labels
 assert labels["transitions"] > 0 and labels["hand_error_cm"] > 0, labels
+v = split["validation"]["drawer-close"]   # Table 3: the labelled demos replayed and judged
+assert v["demos"] == 3 and v["judge"] == "scene" and 0 <= v["accepted"] <= v["physical"] <= 3, v
+assert r["provenance"]["validate"] is True
+(validate,) = [s for s in stages if s["job"] == "validate"]
+vj = json.load(open(validate["dir"] + "/validation.json"))
+assert len(vj["demos"]) == 3 and vj["total"]["accepted"] == v["accepted"], vj["total"]
+train_generated = [s for s in stages if s["job"] == "train" and "generated" in s["label"]][0]
+assert validate["dir"] + "/dataset.hdf5" in open(train_generated["dir"] + "/stage.toml").read()
 md = open(d + "/results.md").read()
 assert "(the paper's Table 5)" in md and "| drawer-close | " in md and "| **all** | " in md, md
+assert "(the paper's Table 3, judged automatically)" in md, md
 print("experiment report OK")
+PY
+
+# 1b. the HTML report in a real browser (headless Chromium): every plot decodes, every video
+# loads, and the tables are there
+grep -q "data:image/png;base64," "$work/a/report.html" || { echo "report.html holds no plot"; exit 1; }
+browser=$(command -v chromium || command -v chromium-browser || true)
+[ -n "$browser" ] || { echo "chromium is not installed (tools/setup installs it)"; exit 1; }
+timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --user-data-dir="$work/chromium" \
+  --virtual-time-budget=30000 --dump-dom "file://$work/a/report.html" > "$work/dom.html" 2> "$work/chromium.log" || {
+  echo "chromium failed"; cat "$work/chromium.log"; exit 1; }
+"$python" - "$work/dom.html" "$work/a/plots" <<'PY'
+import os, re, sys
+dom, plots = open(sys.argv[1]).read(), sys.argv[2]
+m = re.search(r'data-check="images (\d+)/(\d+) videos (\d+)/(\d+)"', dom)
+assert m, "the report's check did not run: " + dom[-2000:]
+images_ok, images, videos_ok, videos = map(int, m.groups())
+pngs = [f for f in os.listdir(plots) if f.endswith(".png")]
+assert images == len(pngs) >= 2 and images_ok == images, (m.group(0), pngs)
+assert videos >= 2 and videos_ok == videos, m.group(0)
+assert dom.count("<table>") >= 4 and "Table 3, judged automatically" in dom and "Table 5" in dom, dom[:3000]
+print("HTML report in headless Chromium OK:", m.group(0))
 PY
 
 # 2. unchanged: every stage from the cache
@@ -56,7 +86,7 @@ run "$work/b"
 "$python" - "$work/b/stages.json" <<'PY'
 import json, sys
 stages = json.load(open(sys.argv[1]))
-assert len(stages) == 10 and all(s["cached"] for s in stages), [(s["label"], s["cached"]) for s in stages]
+assert len(stages) == 11 and all(s["cached"] for s in stages), [(s["label"], s["cached"]) for s in stages]
 print("rerun from cache OK")
 PY
 
@@ -68,7 +98,7 @@ stages = json.load(open(sys.argv[1]))
 ran = sorted(s["job"] for s in stages if not s["cached"])
 kept = sorted(s["job"] for s in stages if s["cached"])
 assert ran == ["eval"] * 4 + ["train"] * 2, ran
-assert kept == ["collect", "generate", "label", "train"], kept   # the labeler's training is kept
+assert kept == ["collect", "generate", "label", "train", "validate"], kept   # the labeler's training is kept
 print("policy change re-runs only training and evaluation OK")
 PY
 

@@ -21,6 +21,7 @@
 
 #include "demogen/core/data/camera_metadata.h"
 #include "demogen/core/data/dataset_reader.h"
+#include "demogen/core/data/dataset_writer.h"
 #include "demogen/core/data/episode_source.h"
 
 namespace {
@@ -240,6 +241,102 @@ TEST_F(LabelCliTest, ALearnedLabelerNeverSeesTheGroundTruthAndIsMeasuredAgainstI
   for (size_t d = 0; d < 4; ++d) EXPECT_NEAR(label["accuracy"]["agreement"][d].get<double>(), agree[d] / n, 1e-12) << d;
   // its states are the mean expert state: the hand error is measured, in cm
   EXPECT_GT(label["accuracy"]["hand_error_cm"].get<double>(), 0.0);
+}
+
+// `demogen validate`: the executed actions, replayed from each demo's initial state, redo what
+// the generator did, and the judge accepts them; the same demos with their motion reversed
+// are rejected as inconsistent; the predicate, an ORACLE judge, says so in the dataset.
+TEST_F(LabelCliTest, ValidateReplaysTheLabelsAndKeepsWhatTheJudgeAccepts) {
+  const fs::path labelled = Dir("label-for-validate");
+  Result l = Cli("label --labeler labeler-oracle --oracle --missing-states placeholder --checkpoint " +
+                 OracleCheckpoint().string() + " --frames " + Frames().string() + " --out " + labelled.string());
+  ASSERT_EQ(l.code, 0) << l.output;
+  const fs::path out = Dir("validate");
+  Result v = Cli("validate --dataset " + (labelled / "dataset.hdf5").string() + " --out " + out.string());
+  ASSERT_EQ(v.code, 0) << v.output;
+  json summary = ReadJson(out / "validation.json");
+  ASSERT_TRUE(summary.is_object()) << v.output;
+  EXPECT_EQ(summary["judge"], "scene");
+  ASSERT_EQ(summary["demos"].size(), 2u);
+  int accomplished_by_generator = 0;
+  for (const auto& d : summary["demos"]) {
+    json record = ReadJson(Dir("generate") / "records" / (d["demo"].get<std::string>() + ".json"));
+    // the replay of the executed actions is the generator's rollout: the predicate agrees
+    EXPECT_EQ(d["predicate_on_replay"], record["accomplished"]) << d.dump(2);
+    EXPECT_TRUE(d["physical"].get<bool>()) << d.dump(2);
+    EXPECT_THAT(d["subject"].get<std::string>(), HasSubstr("the hand is to reach it"));
+    EXPECT_EQ(d["accepted"], d["accomplished"]) << d.dump(2);
+    if (record["accomplished"].get<bool>()) {
+      ++accomplished_by_generator;
+      EXPECT_TRUE(d["accepted"].get<bool>()) << d.dump(2);
+    }
+  }
+  ASSERT_GT(accomplished_by_generator, 0) << "the generator accomplished no reach demo";
+  EXPECT_EQ(summary["total"]["recall"], 1.0);
+  auto accepted = demogen::core::data::DatasetReader::Open(out / "dataset.hdf5");
+  ASSERT_TRUE(accepted.ok()) << accepted.status().ToString();
+  EXPECT_EQ(static_cast<int64_t>(accepted->demos().size()), summary["total"]["accepted"].get<int64_t>());
+  ASSERT_FALSE(accepted->demos().empty());
+  ASSERT_TRUE(accepted->Validate().ok()) << accepted->Validate().ToString();
+  EXPECT_EQ(accepted->attributes().at("provenance"), "generated+labeler-oracle (oracle ablation)");
+  EXPECT_EQ(accepted->attributes().at("validation_judge"), "scene");
+  auto frames = accepted->Frames(accepted->demos().front(), "agentview");
+  ASSERT_TRUE(frames.ok()) << frames.status().ToString();
+  EXPECT_EQ(frames->width, 32);
+
+  // the same demos with the hand's motion reversed: the hand moves away from the goal
+  const fs::path reversed = Dir("reversed.hdf5");
+  {
+    auto source = demogen::core::data::DatasetReader::Open(labelled / "dataset.hdf5");
+    ASSERT_TRUE(source.ok());
+    demogen::core::data::DatasetInfo info;
+    info.env_args = source->env_args();
+    info.provenance = "generated+reversed";
+    info.attributes = {{"frames_file", source->attributes().at("frames_file")}};
+    auto writer = demogen::core::data::DatasetWriter::Create(reversed, info);
+    ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+    for (const auto& demo : source->demos()) {
+      auto episode = source->ReadEpisode(demo);
+      ASSERT_TRUE(episode.ok());
+      for (auto& a : episode->actions) {
+        for (int k = 0; k < 3; ++k) a[k] = -a[k];
+      }
+      ASSERT_TRUE(writer->Append(*episode).ok());
+    }
+    ASSERT_TRUE(writer->Commit().ok());
+  }
+  Result r = Cli("validate --dataset " + reversed.string() + " --set validate.images=false --out " +
+                 Dir("validate-reversed").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("accepted 0"));
+  json rev = ReadJson(Dir("validate-reversed") / "validation.json");
+  for (const auto& d : rev["demos"]) {
+    EXPECT_FALSE(d["consistent"].get<bool>()) << d.dump(2);
+    EXPECT_FALSE(d["predicate_on_replay"].get<bool>()) << d.dump(2);
+  }
+  auto none = demogen::core::data::DatasetReader::Open(Dir("validate-reversed") / "dataset.hdf5");
+  ASSERT_TRUE(none.ok()) << none.status().ToString();
+  EXPECT_TRUE(none->demos().empty());
+
+  // the predicate as judge is an ORACLE ablation, and the dataset says so
+  Result p = Cli("validate --dataset " + (labelled / "dataset.hdf5").string() + " --judge predicate --out " +
+                 Dir("validate-predicate").string());
+  ASSERT_EQ(p.code, 0) << p.output;
+  EXPECT_THAT(p.output, HasSubstr("ORACLE ablation"));
+  auto oracle = demogen::core::data::DatasetReader::Open(Dir("validate-predicate") / "dataset.hdf5");
+  ASSERT_TRUE(oracle.ok());
+  EXPECT_EQ(oracle->attributes().at("oracle_ablation"), "true");
+  EXPECT_EQ(static_cast<int>(oracle->demos().size()), accomplished_by_generator);
+
+  // bad input: an unknown judge, records that are not there
+  Result bad = Cli("validate --dataset " + (labelled / "dataset.hdf5").string() + " --judge vibes --out " +
+                   Dir("validate-bad").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_THAT(bad.output, HasSubstr("validate.judge = \"vibes\""));
+  Result missing = Cli("validate --dataset " + (labelled / "dataset.hdf5").string() + " --records " +
+                       Dir("nowhere").string() + " --out " + Dir("validate-missing").string());
+  EXPECT_NE(missing.code, 0);
+  EXPECT_THAT(missing.output, HasSubstr("is not a folder; give the records/ folder"));
 }
 
 TEST_F(LabelCliTest, LabelRefusesAnOracleWithoutTheFlagAndMissingStates) {

@@ -7,3 +7,4 @@ demogen_add_test(tasks_expert_mujoco_test SOURCES expert_mujoco_test.cc LINK dem
 add_dependencies(tasks_expert_mujoco_test simulator-mujoco)
 demogen_add_test(tasks_expert_bullet_test SOURCES expert_bullet_test.cc LINK demogen::tasks)
 add_dependencies(tasks_expert_bullet_test simulator-bullet)
+demogen_add_test(tasks_demo_judge_test SOURCES demo_judge_test.cc LINK demogen::tasks)

@@ -11,6 +11,7 @@
 #include "generate_job.h"
 #include "label_job.h"
 #include "train_job.h"
+#include "validate_job.h"
 
 namespace demogen::core {
 
@@ -23,6 +24,7 @@ void RegisterBuiltinJobs() {
     RegisterJob(TrainJob(), TrainSchema());
     RegisterJob(EvalJob(), EvalSchema());
     RegisterJob(LabelJob(), LabelSchema());
+    RegisterJob(ValidateJob(), ValidateSchema());
     RegisterJob(ExperimentJob(), ExperimentSchema());
   });
 }

@@ -55,6 +55,7 @@
 #include "demogen/plugin_abi.h"
 #include "demogen/policy_learner.h"
 #include "child_process.h"
+#include "experiment_report.h"
 #include "experts_job.h"
 
 namespace demogen::core {
@@ -149,6 +150,11 @@ default = true
 type = "string"
 doc = "simulator plugin the demos are generated in (e.g. simulator-bullet, to evaluate in another backend than the one that generated); empty: [simulator]'s"
 default = ""
+
+[validate]
+type = "bool"
+doc = "validate the labelled demos (`demogen validate`: replay the labels in the simulator, judge the replay from the prompt and the scene) and train on the accepted ones only; the experiment file's [validate] table sets the judge (validate.judge = \"predicate\" is an ORACLE ablation). false: train on every labelled demo"
+default = true
 
 [cache_dir]
 type = "string"
@@ -467,6 +473,44 @@ std::string LabelTable(const ordered_json& split) {
   return md.str();
 }
 
+// Table 3's automatic analogue: the validate stages' verdicts per zero-shot task, pooled
+std::string ValidationTable(const ordered_json& split) {
+  if (!split.contains("validation") || split["validation"].empty()) return "";
+  std::ostringstream md;
+  std::string judge = "scene";
+  for (const auto& [task, v] : split["validation"].items()) judge = v.value("judge", judge);
+  md << "Validation of the labelled generated demos (the paper's Table 3, judged automatically): each demo's labels "
+        "replayed in the simulator from its initial state; *physical*: no action out of range, joint beyond its range, "
+        "penetration or jump; *consistent*: what the prompt names moved the way it says; *accomplished*: far enough; "
+        "*accepted*: all three (judge: "
+     << judge << (judge == "predicate" ? ", an ORACLE ablation" : judge == "none" ? ", every demo accepted" : ", the prompt and the scene only")
+     << "). *Predicate*: the task's success test on the replay, never shown to the judge; precision and recall of "
+        "acceptance against it.\n\n";
+  md << "| task | demos | physical | consistent | accomplished | accepted | predicate on replay | precision | recall |\n";
+  md << "|---|---|---|---|---|---|---|---|---|\n";
+  int64_t n = 0, physical = 0, consistent = 0, accomplished = 0, accepted = 0, truth = 0, both = 0;
+  auto pct = [](const ordered_json& v) { return v.is_null() ? std::string("–") : Fixed(v.get<double>(), 2); };
+  for (const auto& [task, v] : split["validation"].items()) {
+    md << "| " << task << " | " << v["demos"].get<int64_t>() << " | " << v["physical"].get<int64_t>() << " | "
+       << v["consistent"].get<int64_t>() << " | " << v["accomplished"].get<int64_t>() << " | "
+       << v["accepted"].get<int64_t>() << " | " << v["predicate_on_replay"].get<int64_t>() << " | "
+       << pct(v["precision"]) << " | " << pct(v["recall"]) << " |\n";
+    n += v["demos"].get<int64_t>();
+    physical += v["physical"].get<int64_t>();
+    consistent += v["consistent"].get<int64_t>();
+    accomplished += v["accomplished"].get<int64_t>();
+    accepted += v["accepted"].get<int64_t>();
+    truth += v["predicate_on_replay"].get<int64_t>();
+    both += v["accepted_and_predicate"].get<int64_t>();
+  }
+  auto share = [&](int64_t k) { return std::to_string(k) + " (" + Fixed(n > 0 ? double(k) / n : 0.0, 2) + ")"; };
+  md << "| **all** | " << n << " | " << share(physical) << " | " << share(consistent) << " | " << share(accomplished)
+     << " | " << share(accepted) << " | " << share(truth) << " | "
+     << (accepted > 0 ? Fixed(double(both) / accepted, 2) : std::string("–")) << " | "
+     << (truth > 0 ? Fixed(double(both) / truth, 2) : std::string("–")) << " |\n";
+  return md.str();
+}
+
 std::string ReportMarkdown(const ordered_json& results) {
   std::ostringstream md;
   const auto& p = results["provenance"];
@@ -517,9 +561,13 @@ std::string ReportMarkdown(const ordered_json& results) {
       }
     }
     md << "\n" << LabelTable(split) << "\n";
+    if (const std::string table = ValidationTable(split); !table.empty()) md << table << "\n";
   }
   md << "Generated demos accomplished: the generator's own rollout judged by the task's success test; reported "
-        "only (every generated demo is labelled and trained on).\n\n";
+        "only ("
+     << (results["provenance"].value("validate", false) ? "the policy trains on the labelled demos validation accepted"
+                                                         : "every generated demo is labelled and trained on")
+     << ").\n\n";
   md << "## Stages\n\n| stage | job | cached | wall |\n|---|---|---|---|\n";
   for (const auto& s : results["stages"]) {
     md << "| " << s["label"].get<std::string>() << " | " << s["job"].get<std::string>() << " | "
@@ -564,6 +612,7 @@ Status RunExperimentJob(JobContext& context) {
   const int64_t width = *section.GetInt("width"), height = *section.GetInt("height");
   const bool baseline = *section.GetBool("baseline");
   const bool evaluate_few_shot = *section.GetBool("evaluate_few_shot");
+  const bool validate = *section.GetBool("validate");
   const std::string labeler = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
   const bool oracle = (config.plugins.at(std::string(DynamicsLabeler::kKind)).info->flags & DEMOGEN_PLUGIN_FLAG_ORACLE) != 0;
   const auto& generator_keys = config.plugins.at("video_generator").info->schema.keys();
@@ -590,6 +639,7 @@ Status RunExperimentJob(JobContext& context) {
     std::vector<std::string> few, zero;
     std::map<std::string, size_t> generate;  // task -> stage index
     std::map<std::string, size_t> label;     // task -> stage index
+    std::map<std::string, size_t> validate;  // task -> stage index (when validating)
     std::map<std::string, std::map<std::string, size_t>> evals;  // policy -> set -> stage index
   };
   std::vector<Split> splits;
@@ -668,7 +718,21 @@ Status RunExperimentJob(JobContext& context) {
       SetPath(&label.doc, "label.checkpoint", labeler_checkpoint.string());
       const size_t l = add(std::move(label), "label-" + task);
       split.label[task] = l;
-      labelled.push_back((stages[l].dir / "dataset.hdf5").string());
+      if (!validate) {
+        labelled.push_back((stages[l].dir / "dataset.hdf5").string());
+        continue;
+      }
+      Stage check = BaseStage(config, "validate", {"simulator"});
+      check.label = tag + " · validate " + task + "'s labelled demos";
+      SetPath(&check.doc, "validate.dataset", (stages[l].dir / "dataset.hdf5").string());
+      SetPath(&check.doc, "validate.records", (stages[g].dir / "records").string());
+      if (!generate_simulator.empty() && generate_simulator != simulator) {
+        // replayed in the simulator that generated them, from the same initial state
+        check.doc.insert_or_assign("simulator", toml::table{{"plugin", generate_simulator}});
+      }
+      const size_t v = add(std::move(check), "validate-" + task);
+      split.validate[task] = v;
+      labelled.push_back((stages[v].dir / "dataset.hdf5").string());
     }
 
     std::vector<std::string> both = split.few;
@@ -739,7 +803,8 @@ Status RunExperimentJob(JobContext& context) {
       {"policy", PluginLine(config, std::string(PolicyLearner::kKind))},
       {"simulator", PluginLine(config, "simulator")},
       {"generate_simulator", generate_simulator.empty() ? simulator : generate_simulator},
-      {"record_oracle_actions", record_oracle}};
+      {"record_oracle_actions", record_oracle},
+      {"validate", validate}};
   std::string line = "labeler " + provenance["labeler"].get<std::string>() +
                      (oracle ? " (ORACLE ablation: not a learned labeler)" : " (learned)") + "; planner " +
                      expander.info->name + " " + expander.info->version + " shown the few-shot tasks' examples; generator " +
@@ -749,7 +814,8 @@ Status RunExperimentJob(JobContext& context) {
                      " expert demos per few-shot task, " + std::to_string(demos) + " generated demos per zero-shot task (seeds " +
                      std::to_string(generate_first_seed) + "..), " + std::to_string(eval_episodes) +
                      " evaluation episodes per task (seeds " + std::to_string(eval_first_seed) + "..), " +
-                     std::to_string(width) + "x" + std::to_string(height) + " frames";
+                     std::to_string(width) + "x" + std::to_string(height) + " frames; " +
+                     (validate ? "labelled demos validated before training" : "no validation of the labelled demos");
   provenance["line"] = line;
 
   ordered_json split_list = ordered_json::array();
@@ -770,6 +836,13 @@ Status RunExperimentJob(JobContext& context) {
       labels[task] = summary.contains("accuracy") ? summary["accuracy"] : nlohmann::json(nullptr);
     }
     s["labels"] = labels;
+    ordered_json validation = ordered_json::object();
+    for (const auto& [task, index] : split.validate) {
+      DEMOGEN_ASSIGN_OR_RETURN(auto summary, ReadJson(stages[index].dir / "validation.json"));
+      validation[task] = summary.at("total");
+      validation[task]["judge"] = summary.at("judge");
+    }
+    s["validation"] = validation;
     ordered_json policies = ordered_json::object();
     for (const auto& [trained_on, sets] : split.evals) {
       for (const auto& [set, index] : sets) {
@@ -788,6 +861,25 @@ Status RunExperimentJob(JobContext& context) {
   DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("results.json", results.dump(2) + "\n"));
   const std::string md = ReportMarkdown(results);
   DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("results.md", md));
+  // the plots, and one HTML file holding the tables, the plots and a few demo and rollout videos
+  DEMOGEN_ASSIGN_OR_RETURN(std::vector<Plot> plots, WriteReportPlots(results, fs::path(context.run_dir().path()) / "plots"));
+  std::vector<ReportVideo> videos;
+  for (const auto& split : splits) {
+    int shown = 0;
+    for (const auto& task : split.zero) {
+      if (shown++ >= 2) break;
+      const fs::path demo = stages[split.generate.at(task)].dir / "videos" / "demo_0.mp4";
+      if (fs::exists(demo)) videos.push_back({demo, "generated demo 0 of " + task + " (zero-shot " + split.zero_label + ")"});
+      auto evals = split.evals.find(kGenerated);
+      if (evals == split.evals.end() || !evals->second.count("zero_shot")) continue;
+      const fs::path rollout = stages[evals->second.at("zero_shot")].dir / "videos" / task / "episode_0.mp4";
+      if (fs::exists(rollout)) {
+        videos.push_back({rollout, "evaluation episode 0 of " + task + ", the policy on experts + generated demos"});
+      }
+    }
+  }
+  DEMOGEN_ASSIGN_OR_RETURN(std::string html, ReportHtml(config.name + ": the paper's experiment", md, plots, videos));
+  DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("report.html", html));
 
   std::printf("%s\n", line.c_str());
   for (const auto& s : split_list) {
@@ -799,7 +891,8 @@ Status RunExperimentJob(JobContext& context) {
     }
     std::printf("\n");
   }
-  std::printf("report: %s\n", context.run_dir().File("results.md").c_str());
+  std::printf("report: %s (and %s)\n", context.run_dir().File("results.md").c_str(),
+              context.run_dir().File("report.html").c_str());
   return OkStatus();
 }
 
