@@ -1,6 +1,6 @@
 # tiny_experiment.sh: sourced by the experiment tests (with $work and $source_dir set). Writes
 # $work/tiny.toml, an experiment of seconds (drawer-open's experts, drawer-close zero-shot, a
-# few steps of every learner) with the learned labeler-pose, and $work/tiny-oracle.toml, the
+# few steps of every learner, the labelled demos validated) with the learned labeler-pose, and $work/tiny-oracle.toml, the
 # same with the labeler-oracle ablation; both keep their runs and stage cache under $work.
 tiny_common() {
   cat <<TOML
@@ -16,6 +16,7 @@ width = 64
 height = 64
 labeler_time_limit_s = 0.0
 policy_time_limit_s = 0.0
+validate = true
 [policy_learner.config]
 image_size = 32
 max_steps = 20

@@ -153,8 +153,8 @@ default = ""
 
 [validate]
 type = "bool"
-doc = "validate the labelled demos (`demogen validate`: replay the labels in the simulator, judge the replay from the prompt and the scene) and train on the accepted ones only; the experiment file's [validate] table sets the judge (validate.judge = \"predicate\" is an ORACLE ablation). false: train on every labelled demo"
-default = true
+doc = "validate the labelled demos (`demogen validate`: replay the labels in the simulator, judge the replay from the prompt and the scene) and train on the accepted ones only; the experiment file's [validate] table sets the judge (validate.judge = \"predicate\" is an ORACLE ablation). Off by default: the open-loop replay of learned labels rarely redoes the demo although the labels still teach the policy (README, \"Validation\")"
+default = false
 
 [cache_dir]
 type = "string"
@@ -477,12 +477,17 @@ std::string LabelTable(const ordered_json& split) {
 std::string ValidationTable(const ordered_json& split) {
   if (!split.contains("validation") || split["validation"].empty()) return "";
   std::ostringstream md;
-  std::string judge = "scene";
-  for (const auto& [task, v] : split["validation"].items()) judge = v.value("judge", judge);
+  std::string judge = "scene", require;
+  for (const auto& [task, v] : split["validation"].items()) {
+    judge = v.value("judge", judge);
+    require.clear();
+    for (const auto& r : v.value("require", ordered_json::array())) require += (require.empty() ? "" : ", ") + r.get<std::string>();
+  }
   md << "Validation of the labelled generated demos (the paper's Table 3, judged automatically): each demo's labels "
         "replayed in the simulator from its initial state; *physical*: no action out of range, joint beyond its range, "
         "penetration or jump; *consistent*: what the prompt names moved the way it says; *accomplished*: far enough; "
-        "*accepted*: all three (judge: "
+        "*accepted*: "
+     << (require.empty() ? std::string("by the judge below") : require) << " (judge: "
      << judge << (judge == "predicate" ? ", an ORACLE ablation" : judge == "none" ? ", every demo accepted" : ", the prompt and the scene only")
      << "). *Predicate*: the task's success test on the replay, never shown to the judge; precision and recall of "
         "acceptance against it.\n\n";
@@ -841,6 +846,7 @@ Status RunExperimentJob(JobContext& context) {
       DEMOGEN_ASSIGN_OR_RETURN(auto summary, ReadJson(stages[index].dir / "validation.json"));
       validation[task] = summary.at("total");
       validation[task]["judge"] = summary.at("judge");
+      validation[task]["require"] = summary.at("require");
     }
     s["validation"] = validation;
     ordered_json policies = ordered_json::object();

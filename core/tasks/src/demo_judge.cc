@@ -286,18 +286,23 @@ std::vector<Vec3> PointsOf(const Scene& scene, const std::vector<int>& bodies, c
 
 Vec3 Tcp(const Readout& r) { return Scale(Add(r.right_tip, r.left_tip), 0.5); }
 
-// The joint value in its range at which the body's points (origin, geometry centres, sites)
-// come nearest `goal`: the body's pose at readout `r` (joint at q0) moved about the joint by
+// The joint value in its range at which the body's points come nearest `goal`: the body's pose at readout `r` (joint at q0) moved about the joint by
 // q - q0 (a hinge turns about its anchor and axis, a slide moves along its axis, both in the
 // body frame), sampled over the range.
 double NearestToGoal(const Scene& scene, const JointSlot& slot, const Readout& r, const Vec3& goal, double q0) {
   const Body& body = scene.bodies[slot.body];
   const Joint& j = *slot.joint;
-  std::vector<Vec3> local = {{0, 0, 0}};
-  for (const Geom& g : body.geoms) local.push_back(g.pose.pos);
+  // the points the scene marks on the body (its sites) when it has any, else its geometry's
+  // centres, else its origin: a marker stands for where a marked point goes, and a body's
+  // origin or a panel may pass through it on the way
+  std::vector<Vec3> local;
   for (size_t i = 0; i < scene.sites.size(); ++i) {
     if (scene.sites[i].body == body.name) local.push_back(scene.sites[i].pos);
   }
+  if (local.empty()) {
+    for (const Geom& g : body.geoms) local.push_back(g.pose.pos);
+  }
+  if (local.empty()) local.push_back({0, 0, 0});
   const Pose at = r.bodies[slot.body];
   double best_q = q0, best_d = std::numeric_limits<double>::infinity();
   constexpr int kSamples = 200;
