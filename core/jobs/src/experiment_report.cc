@@ -2,6 +2,7 @@
 #include "experiment_report.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 #include <system_error>

@@ -15,12 +15,14 @@
 //                     predicate on the replay; totals, rates, precision and recall
 #include "validate_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
