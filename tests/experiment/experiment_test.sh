@@ -57,6 +57,7 @@ assert validate["dir"] + "/dataset.hdf5" in open(train_generated["dir"] + "/stag
 md = open(d + "/results.md").read()
 assert "(the paper's Table 5)" in md and "| drawer-close | " in md and "| **all** | " in md, md
 assert "(the paper's Table 3, judged automatically)" in md, md
+assert md.count("*Provenance: labeler labeler-pose 0.1.0 (learned); planner expander-fewshot") == 4, md  # under every table
 print("experiment report OK")
 PY
 

@@ -519,6 +519,12 @@ std::string ValidationTable(const ordered_json& split) {
 std::string ReportMarkdown(const ordered_json& results) {
   std::ostringstream md;
   const auto& p = results["provenance"];
+  // under every table: who labelled, planned and learned, and whether an ORACLE did
+  const std::string provenance =
+      "*Provenance: labeler " + p["labeler"].get<std::string>() +
+      (p["labeler_oracle"].get<bool>() ? " (ORACLE ablation)" : " (learned)") + "; planner " +
+      p["planner"].get<std::string>() + "; policy " + p["policy"].get<std::string>() + "; generated in " +
+      p["generate_simulator"].get<std::string>() + ".*\n\n";
   md << "# " << results["name"].get<std::string>() << ": the paper's experiment\n\n";
   md << "Provenance: " << p["line"].get<std::string>() << "\n\n";
   for (const auto& split : results["splits"]) {
@@ -547,7 +553,7 @@ std::string ReportMarkdown(const ordered_json& results) {
     }
     md << "| **groups (episodes)** | " << Count(Find(split, kExpertOnly, "zero_shot")) << " | "
        << Count(Find(split, kGenerated, "zero_shot")) << " | " << Count(Find(split, kExpertOnly, "few_shot")) << " | "
-       << Count(Find(split, kGenerated, "few_shot")) << " |\n\n";
+       << Count(Find(split, kGenerated, "few_shot")) << " |\n\n" << provenance;
     md << "Per task: successes and Wilson 95% interval.\n\n";
     md << "| task | set | generated demos accomplished | expert only | 95% | expert + generated | 95% |\n";
     md << "|---|---|---|---|---|---|---|\n";
@@ -565,8 +571,8 @@ std::string ReportMarkdown(const ordered_json& results) {
            << " |\n";
       }
     }
-    md << "\n" << LabelTable(split) << "\n";
-    if (const std::string table = ValidationTable(split); !table.empty()) md << table << "\n";
+    md << "\n" << provenance << LabelTable(split) << "\n" << provenance;
+    if (const std::string table = ValidationTable(split); !table.empty()) md << table << "\n" << provenance;
   }
   md << "Generated demos accomplished: the generator's own rollout judged by the task's success test; reported "
         "only ("
