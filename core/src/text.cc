@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 
 namespace demogen::core {
 
@@ -39,6 +40,12 @@ std::vector<std::string> ClosestMatches(std::string_view word, const std::vector
     if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
   }
   return out;
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
 }
 
 std::string Join(const std::vector<std::string>& items, std::string_view separator) {

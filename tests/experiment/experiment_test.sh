@@ -47,7 +47,8 @@ labels = split["labels"]["drawer-close"]   # Table 5: measured against the recor
 assert len(labels["agreement"]) == 4 and all(0 <= a <= 1 for a in labels["agreement"]), labels
 assert labels["transitions"] > 0 and labels["hand_error_cm"] > 0, labels
 v = split["validation"]["drawer-close"]   # Table 3: the labelled demos replayed and judged
-assert v["demos"] == 3 and v["judge"] == "scene" and 0 <= v["accepted"] <= v["physical"] <= 3, v
+assert v["demos"] == 3 and v["judge"] == "scene" and v["require"] == ["consistent", "accomplished"], v
+assert 0 <= v["accepted"] == v["accomplished"] <= v["consistent"] <= 3 and 0 <= v["physical"] <= 3, v
 assert r["provenance"]["validate"] is True
 (validate,) = [s for s in stages if s["job"] == "validate"]
 vj = json.load(open(validate["dir"] + "/validation.json"))

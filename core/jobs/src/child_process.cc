@@ -90,12 +90,6 @@ std::string Tail(const fs::path& path, size_t n) {
   return Join(lines, "\n");
 }
 
-std::string Fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 Expected<std::string> DemogenExecutable() {
   const char* override_exe = std::getenv("DEMOGEN_EXECUTABLE");
   const std::string demogen = override_exe && *override_exe ? override_exe : (fs::path(ExecutableDir()) / "demogen").string();

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "demogen/core/text.h"  // Fixed, Join
 #include "demogen/status.h"
 
 namespace demogen::core {
@@ -31,9 +32,6 @@ std::string ShellQuote(const std::string& text);
 
 /// The last `n` lines of a text file ("" when it cannot be read).
 std::string Tail(const std::filesystem::path& path, size_t n);
-
-/// `v` with `digits` decimals: Fixed(0.456, 2) == "0.46".
-std::string Fixed(double v, int digits);
 
 /// The demogen executable beside this one (or $DEMOGEN_EXECUTABLE); FailedPrecondition when
 /// it is missing.

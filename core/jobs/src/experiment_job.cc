@@ -477,12 +477,11 @@ std::string LabelTable(const ordered_json& split) {
 std::string ValidationTable(const ordered_json& split) {
   if (!split.contains("validation") || split["validation"].empty()) return "";
   std::ostringstream md;
-  std::string judge = "scene", require;
-  for (const auto& [task, v] : split["validation"].items()) {
-    judge = v.value("judge", judge);
-    require.clear();
-    for (const auto& r : v.value("require", ordered_json::array())) require += (require.empty() ? "" : ", ") + r.get<std::string>();
-  }
+  // every validate stage of an experiment runs with the same [validate] table
+  const ordered_json& any = split["validation"].begin().value();
+  const std::string judge = any.value("judge", "scene");
+  std::string require;
+  for (const auto& r : any.value("require", ordered_json::array())) require += (require.empty() ? "" : ", ") + r.get<std::string>();
   md << "Validation of the labelled generated demos (the paper's Table 3, judged automatically): each demo's labels "
         "replayed in the simulator from its initial state; *physical*: no action out of range, joint beyond its range, "
         "penetration or jump; *consistent*: what the prompt names moved the way it says; *accomplished*: far enough; "

@@ -10,6 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "demogen/core/text.h"
+
 namespace demogen::core {
 namespace {
 
@@ -21,14 +23,6 @@ struct Series {
   std::vector<double> values;  // in [0, max]; < 0: not measured
   cv::Scalar color;            // BGR
 };
-
-std::string Fixed2(double v) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(2);
-  out << v;
-  return out.str();
-}
 
 // a horizontal grouped bar chart: a row per category, a bar per series, values 0..1
 cv::Mat BarChart(const std::string& title, const std::vector<std::string>& categories, const std::vector<Series>& series) {
@@ -53,7 +47,7 @@ cv::Mat BarChart(const std::string& title, const std::vector<std::string>& categ
   for (int k = 0; k <= 4; ++k) {
     const int gx = left + plot_w * k / 4;
     cv::line(img, {gx, top - 4}, {gx, bottom}, k == 2 ? cv::Scalar(120, 120, 120) : cv::Scalar(225, 225, 225), 1);
-    cv::putText(img, Fixed2(k / 4.0), {gx - 12, bottom + 16}, font, 0.38, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+    cv::putText(img, Fixed(k / 4.0, 2), {gx - 12, bottom + 16}, font, 0.38, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
   }
   for (size_t c = 0; c < categories.size(); ++c) {
     const int y0 = top + row * static_cast<int>(c);
@@ -67,7 +61,7 @@ cv::Mat BarChart(const std::string& title, const std::vector<std::string>& categ
       }
       const int w = static_cast<int>(std::clamp(v, 0.0, 1.0) * plot_w);
       cv::rectangle(img, {left, y + 1}, {left + std::max(w, 1), y + bar - 1}, series[s].color, cv::FILLED);
-      cv::putText(img, Fixed2(v), {left + w + 4, y + bar - 2}, font, 0.35, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+      cv::putText(img, Fixed(v, 2), {left + w + 4, y + bar - 2}, font, 0.35, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
     }
   }
   return img;

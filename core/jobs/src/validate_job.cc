@@ -264,6 +264,7 @@ Status RunValidateJob(JobContext& context) {
   DEMOGEN_ASSIGN_OR_RETURN(auto records, ReadRecords(records_dir));
   DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskSuite suite, LoadSuite(Config{}));
   DEMOGEN_ASSIGN_OR_RETURN(auto simulator, context.Create<Simulator>());
+  tasks::RecordingSimulator recorder(*simulator);  // the readouts of every replay, for the judge
   const PluginInfo& simulator_info = *config.plugins.at("simulator").info;
 
   data::DatasetInfo info;
@@ -297,7 +298,7 @@ Status RunValidateJob(JobContext& context) {
                            ") has no record in " + records_dir.string() + "; give the records of the generate run it came from");
     }
     if (built_task != task->info.name) {
-      DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskEnv created, tasks::TaskEnv::Create(*simulator, *task));
+      DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskEnv created, tasks::TaskEnv::Create(recorder, *task));
       env.emplace(std::move(created));
       built_task = task->info.name;
     }
@@ -309,9 +310,6 @@ Status RunValidateJob(JobContext& context) {
     }
     // the replay, from the demo's initial state
     DEMOGEN_RETURN_IF_ERROR(env->Reset(episode.seed).status().WithPrefix(where + ": replay"));
-    std::vector<Readout> readouts;
-    DEMOGEN_ASSIGN_OR_RETURN(Readout first, simulator->Read());
-    readouts.push_back(first);
     std::vector<Action> replayed;
     bool cut = false;
     for (const Action& a : episode.actions) {
@@ -325,11 +323,10 @@ Status RunValidateJob(JobContext& context) {
       for (int k = 0; k < steps_per_action; ++k) {
         auto stepped = env->Step(clean);
         if (!stepped.ok()) return stepped.status().WithPrefix(where + ": replay");
-        DEMOGEN_ASSIGN_OR_RETURN(Readout r, simulator->Read());
-        readouts.push_back(std::move(r));
       }
       replayed.push_back(a);
     }
+    const std::vector<Readout>& readouts = recorder.readouts();
     DEMOGEN_ASSIGN_OR_RETURN(tasks::DemoVerdict verdict,
                              tasks::JudgeDemo(env->scene(), task->goal_site, record->second.prompt, readouts, replayed,
                                               steps_per_action, settings));

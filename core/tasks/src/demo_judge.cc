@@ -8,8 +8,8 @@
 #include <cmath>
 #include <limits>
 #include <set>
-#include <sstream>
 
+#include "demogen/core/text.h"
 #include "demogen/kinematics.h"
 
 namespace demogen::core::tasks {
@@ -18,14 +18,6 @@ namespace {
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
-}
-
-std::string Fixed(double v, int digits = 3) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(digits);
-  out << v;
-  return out.str();
 }
 
 // index of every joint's first value in Readout::joints, per body and joint
@@ -133,7 +125,7 @@ void CheckPhysics(const Scene& scene, const std::vector<Readout>& readouts, cons
     for (size_t i = 0; i < actions[t].size(); ++i) {
       const double a = actions[t][i];
       if (!std::isfinite(a) || std::abs(a) > 1.0 + s.action_tolerance) {
-        fault("action", "action " + std::to_string(t) + "[" + std::to_string(i) + "] = " + Fixed(a) +
+        fault("action", "action " + std::to_string(t) + "[" + std::to_string(i) + "] = " + Fixed(a, 3) +
                             " is outside [-1, 1]");
       }
     }
@@ -149,8 +141,8 @@ void CheckPhysics(const Scene& scene, const std::vector<Readout>& readouts, cons
       const double q = r.joints[slot.index];
       const double margin = s.joint_limit_fraction * (j.upper - j.lower);
       if (!std::isfinite(q) || q < j.lower - margin || q > j.upper + margin) {
-        fault("limit:" + j.name, "joint " + j.name + " at " + Fixed(q) + " beyond its range [" + Fixed(j.lower) +
-                                     ", " + Fixed(j.upper) + "] at step " + std::to_string(t));
+        fault("limit:" + j.name, "joint " + j.name + " at " + Fixed(q, 3) + " beyond its range [" + Fixed(j.lower, 3) +
+                                     ", " + Fixed(j.upper, 3) + "] at step " + std::to_string(t));
       }
     }
     // free objects' geometry and the fingertips inside fixed boxes
@@ -402,7 +394,7 @@ Expected<DemoVerdict> JudgeDemo(const Scene& scene, const std::string& goal_mark
       needed = settings.goal_progress;
       if (std::abs(end - q0) < settings.min_motion_fraction * span) {
         v.why = "joint " + j.name + " of " + scene.bodies[best->body].name + " starts where the goal marker asks (" +
-                Fixed(q0) + ", nearest at " + Fixed(end) + "): nothing to do";
+                Fixed(q0, 3) + ", nearest at " + Fixed(end, 3) + "): nothing to do";
         return v;
       }
     }
@@ -410,8 +402,8 @@ Expected<DemoVerdict> JudgeDemo(const Scene& scene, const std::string& goal_mark
     v.measure = progress;
     v.consistent = best_share >= settings.min_motion_fraction && progress > 0;
     v.accomplished = v.consistent && progress >= needed;
-    v.why = "joint " + j.name + " of " + scene.bodies[best->body].name + " from " + Fixed(q0) + " to " + Fixed(q1) +
-            ", " + Fixed(progress, 2) + " of the way to " + toward + " (" + Fixed(end) + "; accomplished at >= " +
+    v.why = "joint " + j.name + " of " + scene.bodies[best->body].name + " from " + Fixed(q0, 3) + " to " + Fixed(q1, 3) +
+            ", " + Fixed(progress, 2) + " of the way to " + toward + " (" + Fixed(end, 3) + "; accomplished at >= " +
             Fixed(needed, 2) + ")";
     return v;
   }

@@ -18,6 +18,9 @@ std::vector<std::string> ClosestMatches(std::string_view word, const std::vector
 /// "a, b, c".
 std::string Join(const std::vector<std::string>& items, std::string_view separator = ", ");
 
+/// `v` with `digits` decimals: Fixed(0.456, 2) == "0.46".
+std::string Fixed(double v, int digits);
+
 /// "; did you mean 'x'?" or "" when nothing is close.
 std::string DidYouMean(std::string_view word, const std::vector<std::string>& candidates);
 
