@@ -104,6 +104,31 @@ assert kept == ["collect", "generate", "label", "train", "validate"], kept   # t
 print("policy change re-runs only training and evaluation OK")
 PY
 
+# 3b. robot play for the labeler: one more collect stage, the labeler trained on both, and only
+# what is downstream of the labeler runs again (the experts, generation and the baseline kept)
+run "$work/p" --set experiment.labeler_play=1
+"$python" - "$work/p/stages.json" <<'PY'
+import json, sys
+stages = json.load(open(sys.argv[1]))
+assert len(stages) == 12, [(s["label"], s["cached"]) for s in stages]
+ran = sorted(s["job"] for s in stages if not s["cached"])
+kept = sorted(s["job"] for s in stages if s["cached"])
+assert ran == ["collect", "eval", "eval", "label", "train", "train", "validate"], ran
+assert kept == ["collect", "eval", "eval", "generate", "train"], kept
+(play,) = [s for s in stages if "robot play in the few-shot scenes" in s["label"]]
+(labeler,) = [s for s in stages if s["job"] == "train" and "labeler" in s["label"]]
+assert "and robot play" in labeler["label"] and not labeler["cached"], labeler
+toml = open(labeler["dir"] + "/stage.toml").read()
+assert play["dir"] + "/datasets" in toml, toml
+(baseline,) = [s for s in stages if s["job"] == "train" and "experts only" in s["label"]]
+assert baseline["cached"], baseline
+import h5py
+with h5py.File(play["dir"] + "/datasets/drawer-open.hdf5", "r") as f:
+    p = f["data/demo_0"].attrs["provenance"]
+    assert (p.decode() if isinstance(p, bytes) else p) == "play", p
+print("labeler play re-runs only the labeler and what is downstream of it OK")
+PY
+
 # 4. kill -9 mid-stage (the generated demos' labelling or a policy's training), then rerun
 cache="$work/cache2"
 setsid "$demogen" experiment "$work/tiny.toml" --set experiment.cache_dir="\"$cache\"" --out "$work/killed" \

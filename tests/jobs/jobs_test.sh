@@ -51,6 +51,38 @@ for start in range(0, 20, 5):
 print("held noise OK")
 PY
 
+# robot play: provenance "play" on the file and every demo, the policy in env_args, the hand
+# roams beyond where reach's expert takes it; a policy that does not exist is refused by name
+"$demogen" collect --simulator "$simulator" --tasks reach --episodes 2 --set 'collect.policy="play"' \
+  --set collect.play_prefix=0 --set collect.max_steps=200 --set collect.images=false --set collect.videos=false \
+  --out "$work/play" > "$work/play.log" 2>&1 || { cat "$work/play.log"; exit 1; }
+"$python" - "$work/play/datasets/reach.hdf5" <<'PY'
+import json, sys
+import h5py
+import numpy as np
+with h5py.File(sys.argv[1], "r") as f:
+    kwargs = json.loads(f["data"].attrs["env_args"])["env_kwargs"]
+    assert kwargs["policy"] == "play", kwargs
+    for name in ("demo_0", "demo_1"):
+        g = f["data"][name]
+        provenance = g.attrs["provenance"]
+        provenance = provenance.decode() if isinstance(provenance, bytes) else provenance
+        assert provenance == "play", (name, provenance)
+        hand = g["obs/state"][:, :3] if "obs/state" in g else g["obs/robot0_eef_pos"][:]
+        spread = hand.max(0) - hand.min(0)
+        assert spread[0] > 0.1 and spread[2] > 0.05, (name, spread)
+        a = g["actions"][:]
+        assert np.all(np.abs(a) <= 1.0), a
+print("play OK")
+PY
+set +e
+"$demogen" collect --simulator "$simulator" --tasks reach --episodes 1 --set 'collect.policy="dance"' \
+  --set collect.images=false --set collect.videos=false --out "$work/dance" > "$work/dance.log" 2>&1
+code=$?
+set -e
+[ "$code" -ne 0 ] && grep -q "collect.policy" "$work/dance.log" && grep -q '"play"' "$work/dance.log" \
+  || { echo "an unknown collect.policy was not refused by name"; cat "$work/dance.log"; exit 1; }
+
 # a run that fails part-way leaves no dataset that looks complete
 set +e
 "$demogen" collect --simulator "$simulator" --tasks reach,no-such-task --episodes 1 --out "$work/bad" > "$work/bad.log" 2>&1

@@ -1,6 +1,8 @@
 // The scripted experts on the real MuJoCo backend, loaded through the host's plugin loader:
 // a reduced CI check (3 seeded episodes per task, every one must succeed) plus the physics
 // facts the experts depend on.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 
@@ -110,6 +112,76 @@ TEST_F(ExpertMujocoTest, EveryExpertSucceedsOnThreeSeeds) {
       EXPECT_TRUE(ep.success) << name << " seed " << ep.seed << ": final distance " << ep.final_distance
                               << " > threshold " << (*suite_->Find(name))->success.threshold;
     }
+  }
+}
+
+
+// robot play in scenes with contacts (a drawer, a door, a wall): it ranges over its box, never
+// winds the weld up into a jump, stays in the gripper's range, and repeats itself per seed
+TEST_F(ExpertMujocoTest, PlayRangesWidelyWithoutJumpsAndRepeatsPerSeed) {
+  for (const char* name : {"drawer-open", "door-close", "reach-wall"}) {
+    const TaskDefinition& task = **suite_->Find(name);
+    auto env = TaskEnv::Create(*sim_, task);
+    ASSERT_TRUE(env.ok()) << env.status().ToString();
+    auto episode = [&](uint64_t seed, int prefix) {
+      PlayController::Settings settings;
+      settings.prefix = prefix;
+      PlayController play(&task, settings, seed);
+      std::vector<std::vector<double>> actions;
+      std::vector<Vec3> hands;
+      auto obs = env->Reset(seed);
+      EXPECT_TRUE(obs.ok()) << obs.status().ToString();
+      for (int t = 0; t < 400 && obs.ok(); ++t) {
+        hands.push_back({(*obs)[0], (*obs)[1], (*obs)[2]});
+        auto action = play.Act(*obs);
+        EXPECT_TRUE(action.ok()) << action.status().ToString();
+        actions.push_back(*action);
+        auto step = env->Step(*action);
+        EXPECT_TRUE(step.ok()) << step.status().ToString();
+        obs = std::move(step->observation);
+      }
+      return std::make_pair(actions, hands);
+    };
+    auto [actions, hands] = episode(3, 0);
+    EXPECT_EQ(actions, episode(3, 0).first) << name << ": play is not deterministic per seed";
+    EXPECT_NE(actions, episode(4, 0).first) << name << ": two seeds played alike";
+    Vec3 lo = hands[0], hi = hands[0];
+    double jump = 0;
+    for (size_t t = 0; t < hands.size(); ++t) {
+      for (size_t i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], hands[t][i]);
+        hi[i] = std::max(hi[i], hands[t][i]);
+        EXPECT_GE(hands[t][i], task.scene.gripper.mocap_low[i] - 0.03) << name << " step " << t;
+        EXPECT_LE(hands[t][i], task.scene.gripper.mocap_high[i] + 0.03) << name << " step " << t;
+      }
+      if (t > 0) {
+        double d = 0;
+        for (size_t i = 0; i < 3; ++i) d += (hands[t][i] - hands[t - 1][i]) * (hands[t][i] - hands[t - 1][i]);
+        jump = std::max(jump, std::sqrt(d));
+      }
+    }
+    for (const auto& a : actions) {
+      for (double v : a) {
+        EXPECT_GE(v, -1.0);
+        EXPECT_LE(v, 1.0);
+      }
+    }
+    EXPECT_LT(jump, 0.03) << name << ": the hand jumped " << jump << " m in one step";
+    EXPECT_GT(hi[0] - lo[0], 0.15) << name << ": play stayed within " << hi[0] - lo[0] << " m in x";
+    EXPECT_GT(hi[2] - lo[2], 0.10) << name << ": play stayed within " << hi[2] - lo[2] << " m in z";
+    // with a prefix, the episode starts with the task's expert: the first action is the expert's
+    const Expert expert(task);
+    PlayController::Settings settings;
+    settings.prefix = 400;
+    settings.epsilon = 0;
+    bool expert_first = false;
+    for (uint64_t seed = 0; seed < 5 && !expert_first; ++seed) {
+      PlayController play(&task, settings, seed);
+      auto obs = env->Reset(seed);
+      ASSERT_TRUE(obs.ok());
+      expert_first = *play.Act(*obs) == *expert.Act(*obs);
+    }
+    EXPECT_TRUE(expert_first) << name << ": no episode of five started with the expert";
   }
 }
 

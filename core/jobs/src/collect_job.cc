@@ -47,6 +47,33 @@ default = 1
 min = 1
 max = 500
 
+[policy]
+type = "string"
+doc = "who acts: \"expert\" (the task's scripted expert, epsilon-greedy) or \"play\" (task-agnostic robot play for a dynamics labeler: reaches toward random targets in [play_low, play_high] with random gripper commands, after up to play_prefix steps of the expert; provenance \"play\", never held out as expert validation)"
+default = "expert"
+
+[play_low]
+type = "float[]"
+doc = "play: the lower corner (x, y, z, metres) of the box reach targets are drawn in (clipped to the task's gripper range)"
+default = [-0.35, 0.40, 0.05]
+
+[play_high]
+type = "float[]"
+doc = "play: the upper corner (x, y, z, metres) of the box reach targets are drawn in"
+default = [0.35, 0.90, 0.35]
+
+[play_prefix]
+type = "int"
+doc = "play: each episode first runs the task's epsilon-greedy expert for a number of steps drawn in [0, play_prefix] (0: play from the first step)"
+default = 150
+min = 0
+
+[play_segment]
+type = "int"
+doc = "play: the most steps of one reach (each draws 10 .. play_segment; the hand moves at most 1 cm per step)"
+default = 120
+min = 10
+
 [max_steps]
 type = "int"
 doc = "steps per demonstration (the task horizon is 500)"
@@ -93,6 +120,8 @@ struct CollectSettings {
   int episodes = 20;
   double epsilon = 0.1;
   int noise_hold = 1;
+  bool play = false;
+  tasks::PlayController::Settings play_settings;
   int max_steps = 500;
   int steps_after_success = -1;
   uint64_t first_seed = 0;
@@ -108,6 +137,27 @@ Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
   c.episodes = static_cast<int>(*s.GetInt("episodes"));
   c.epsilon = *s.GetDouble("epsilon");
   c.noise_hold = static_cast<int>(*s.GetInt("noise_hold"));
+  const std::string policy = *s.GetString("policy");
+  if (policy != "expert" && policy != "play") {
+    return InvalidArgumentError("collect.policy is '" + policy + "'. Fix: \"expert\" or \"play\"");
+  }
+  c.play = policy == "play";
+  const std::vector<double> low = *s.GetDoubleArray("play_low"), high = *s.GetDoubleArray("play_high");
+  if (low.size() != 3 || high.size() != 3) {
+    return InvalidArgumentError("collect.play_low and collect.play_high are 3 numbers each (x, y, z in metres), e.g. "
+                                "play_low = [-0.35, 0.40, 0.05]");
+  }
+  for (size_t i = 0; i < 3; ++i) {
+    if (!(low[i] < high[i])) {
+      return InvalidArgumentError("collect.play_low must be below collect.play_high on every axis (axis " +
+                                  std::to_string(i) + ": " + std::to_string(low[i]) + " >= " + std::to_string(high[i]) + ")");
+    }
+    c.play_settings.low[i] = low[i];
+    c.play_settings.high[i] = high[i];
+  }
+  c.play_settings.prefix = static_cast<int>(*s.GetInt("play_prefix"));
+  c.play_settings.max_segment = static_cast<int>(*s.GetInt("play_segment"));
+  c.play_settings.epsilon = c.epsilon;
   c.max_steps = static_cast<int>(*s.GetInt("max_steps"));
   c.steps_after_success = static_cast<int>(*s.GetInt("steps_after_success"));
   c.first_seed = static_cast<uint64_t>(*s.GetInt("first_seed") + engine_seed);
@@ -137,13 +187,14 @@ struct DemoOutcome {
   int first_success = -1;
 };
 
-// one demonstration: expert (epsilon-greedy) actions, streamed into the writer and the video
+// one demonstration: expert (epsilon-greedy) or play actions, streamed into the writer and the video
 Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c, uint64_t seed,
                                   data::DatasetWriter& writer, const std::string& video_path) {
   DemoOutcome out;
   DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> obs, env.Reset(seed));
   tasks::EpsilonGreedyExpert expert(env.task(), c.epsilon, tasks::ExpertNoiseSeed(seed), c.noise_hold);
-  DEMOGEN_RETURN_IF_ERROR(writer.BeginDemo({env.task().info, seed, "expert"}));
+  tasks::PlayController play(&env.task(), c.play_settings, tasks::ExpertNoiseSeed(seed) ^ 0x5bd1e995ULL);
+  DEMOGEN_RETURN_IF_ERROR(writer.BeginDemo({env.task().info, seed, c.play ? "play" : "expert"}));
   std::unique_ptr<data::VideoWriter> video;
   if (c.videos) {
     data::VideoOptions options;
@@ -159,7 +210,7 @@ Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c,
       if (video) DEMOGEN_RETURN_IF_ERROR(video->Write(frame));
       frames.emplace(c.camera_name, std::move(frame));
     }
-    DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert.Act(obs));
+    DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, c.play ? play.Act(obs) : expert.Act(obs));
     DEMOGEN_ASSIGN_OR_RETURN(tasks::StepResult step, env.Step(action));
     DEMOGEN_RETURN_IF_ERROR(writer.AppendStep(obs, action, step.reward, step.success, frames));
     obs = std::move(step.observation);
@@ -192,11 +243,11 @@ Status RunCollectJob(JobContext& context) {
   DEMOGEN_RETURN_IF_ERROR(MakeDirectory(datasets));
 
   HostLog().Info("collect: " + std::to_string(selected.size()) + " tasks x " + std::to_string(c.episodes) +
-                 " demos on " + backend + ", epsilon " + std::to_string(c.epsilon) +
+                 (c.play ? " play episodes" : " demos") + " on " + backend + ", epsilon " + std::to_string(c.epsilon) +
                  (c.noise_hold > 1 ? " held " + std::to_string(c.noise_hold) + " steps" : "") + ", " +
                  std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height) + " frames");
   nlohmann::json summary = {{"simulator", backend}, {"episodes_per_task", c.episodes}, {"epsilon", c.epsilon},
-                            {"noise_hold", c.noise_hold},
+                            {"noise_hold", c.noise_hold}, {"policy", c.play ? "play" : "expert"},
                             {"config_hash", context.config().Hash()}, {"tasks", nlohmann::json::object()}};
   Progress progress("collect", static_cast<int64_t>(selected.size()) * c.episodes, "demos");
   for (const tasks::TaskDefinition* task : selected) {
@@ -206,12 +257,13 @@ Status RunCollectJob(JobContext& context) {
                              {"max_steps", c.max_steps},
                              {"epsilon", c.epsilon},
                              {"noise_hold", c.noise_hold},
+                             {"policy", c.play ? "play" : "expert"},
                              {"camera", nlohmann::json::parse(data::CameraJson(c.camera, c.camera_name))},
                              {"task_file", task->source_file}};
     DEMOGEN_ASSIGN_OR_RETURN(std::string env_args, data::MakeEnvArgs(task->info.name, 2, kwargs.dump()));
     data::DatasetInfo info;
     info.env_args = env_args;
-    info.provenance = "expert";
+    info.provenance = c.play ? "play" : "expert";
     info.fps = ControlRate(env.scene());
     info.compression_level = c.compression_level;
     info.attributes = {{"config_hash", context.config().Hash()}, {"simulator", backend}};

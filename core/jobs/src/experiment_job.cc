@@ -119,6 +119,12 @@ default = 128
 min = 16
 max = 1024
 
+[labeler_play]
+type = "int"
+doc = "task-agnostic robot play for the labeler: episodes per few-shot task of `demogen collect --set collect.policy=\"play\"` (random reaches and gripper motions in the few-shot scenes, after a prefix of their experts), added to the labeler's training data only (never to the policy's); 0: the labeler learns from the experts alone"
+default = 0
+min = 0
+
 [labeler_time_limit_s]
 type = "float"
 doc = "train.time_limit_s of the labeler's training (0: the labeler's own step budget only)"
@@ -695,10 +701,24 @@ Status RunExperimentJob(JobContext& context) {
     SetPath(&collect.doc, "collect.height", height);
     SetPath(&collect.doc, "collect.videos", false);
     const fs::path experts_dir = stages[add(std::move(collect), "collect")].dir / "datasets";
+    std::vector<std::string> labeler_data = {experts_dir.string()};
+    if (const int64_t play = *section.GetInt("labeler_play"); play > 0) {
+      Stage collect_play = BaseStage(config, "collect", {"simulator"});
+      collect_play.label = tag + " · collect robot play in the few-shot scenes (" + split.few_label + ")";
+      SetPath(&collect_play.doc, "collect.tasks", StringArray(split.few));
+      SetPath(&collect_play.doc, "collect.episodes", play);
+      SetPath(&collect_play.doc, "collect.policy", std::string("play"));
+      SetPath(&collect_play.doc, "collect.first_seed", int64_t{1000000});  // layouts apart from the experts'
+      SetPath(&collect_play.doc, "collect.width", width);
+      SetPath(&collect_play.doc, "collect.height", height);
+      SetPath(&collect_play.doc, "collect.videos", false);
+      labeler_data.push_back((stages[add(std::move(collect_play), "collect-play")].dir / "datasets").string());
+    }
 
     Stage train_labeler = BaseStage(config, "train", {std::string(DynamicsLabeler::kKind)});
-    train_labeler.label = tag + " · train " + labeler + " on the few-shot experts";
-    SetPath(&train_labeler.doc, "train.datasets", StringArray({experts_dir.string()}));
+    train_labeler.label = tag + " · train " + labeler + " on the few-shot experts" +
+                          (labeler_data.size() > 1 ? " and robot play" : "");
+    SetPath(&train_labeler.doc, "train.datasets", StringArray(labeler_data));
     SetPath(&train_labeler.doc, "train.tasks", StringArray(split.few));
     SetPath(&train_labeler.doc, "train.zero_shot_tasks", StringArray(split.zero));
     SetPath(&train_labeler.doc, "train.time_limit_s", *section.GetDouble("labeler_time_limit_s"));

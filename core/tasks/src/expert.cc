@@ -2,6 +2,7 @@
 #include "demogen/core/tasks/expert.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace demogen::core::tasks {
 
@@ -71,6 +72,68 @@ Expected<std::vector<double>> EpsilonGreedyExpert::Act(const std::vector<double>
       held_left_ = hold_ - 1;
     }
   }
+  return action;
+}
+
+PlayController::PlayController(const TaskDefinition* task, const Settings& settings, uint64_t seed)
+    : settings_(settings), rng_(seed) {
+  if (task != nullptr) gripper_ = task->scene.gripper;
+  for (size_t i = 0; i < 3; ++i) {
+    settings_.low[i] = std::max(settings_.low[i], gripper_.mocap_low[i]);
+    settings_.high[i] = std::min(settings_.high[i], gripper_.mocap_high[i]);
+    if (settings_.high[i] < settings_.low[i]) settings_.high[i] = settings_.low[i];
+  }
+  if (task != nullptr && settings_.prefix > 0) {
+    expert_.emplace(*task, settings_.epsilon, ExpertNoiseSeed(seed));
+    prefix_left_ = static_cast<int>(rng_() % static_cast<uint64_t>(settings_.prefix + 1));
+  }
+  settings_.max_segment = std::max(settings_.max_segment, 10);
+}
+
+void PlayController::NewSegment() {
+  for (size_t i = 0; i < 3; ++i) {
+    target_[i] = settings_.low[i] + (settings_.high[i] - settings_.low[i]) * UniformUnit(rng_());
+  }
+  grip_ = 2.0 * UniformUnit(rng_()) - 1.0;
+  gain_ = 5.0 + 20.0 * UniformUnit(rng_());
+  segment_left_ = 10 + static_cast<int>(rng_() % static_cast<uint64_t>(settings_.max_segment - 9));
+}
+
+Expected<std::vector<double>> PlayController::Act(const std::vector<double>& obs) {
+  if (obs.size() < 3) {
+    return InvalidArgumentError("play: observation has " + std::to_string(obs.size()) + " values; the hand needs 3");
+  }
+  const Vec3 hand{obs[0], obs[1], obs[2]};
+  if (!started_) {  // the episode starts with the hand on its mocap target
+    mocap_ = hand;
+    last_hand_ = hand;
+    started_ = true;
+  }
+  std::vector<double> action(4);
+  if (prefix_left_ > 0 && expert_) {
+    --prefix_left_;
+    DEMOGEN_ASSIGN_OR_RETURN(action, expert_->Act(obs));
+  } else {
+    auto distance = [](const Vec3& a, const Vec3& b) {
+      return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+    };
+    // blocked: the hand lags the mocap by more than 3 cm and has (nearly) stopped, or by more
+    // than 6 cm (a free hand at full speed lags it by about 2.5 cm)
+    const double lag = distance(hand, mocap_), speed = distance(hand, last_hand_);
+    if (!returning_ && ((lag > 0.03 && speed < 0.003) || lag > 0.06)) returning_ = true;
+    if (returning_ && distance(hand, mocap_) < 0.01) {
+      returning_ = false;
+      segment_left_ = 0;
+    }
+    if (!returning_ && (segment_left_ <= 0 || distance(target_, mocap_) < 0.005)) NewSegment();
+    const Vec3 goal = returning_ ? hand : target_;
+    const double gain = returning_ ? 50.0 : gain_;
+    for (size_t i = 0; i < 3; ++i) action[i] = std::clamp(gain * (goal[i] - mocap_[i]), -1.0, 1.0);
+    action[3] = grip_;
+    --segment_left_;
+  }
+  mocap_ = AdvanceMocap(mocap_, {action[0], action[1], action[2]}, gripper_);
+  last_hand_ = hand;
   return action;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -56,6 +57,52 @@ class EpsilonGreedyExpert {
   std::mt19937_64 rng_;
   std::vector<double> held_;  // the random action being held
   int held_left_ = 0;         // steps it is still applied
+};
+
+/// Task-agnostic robot play, for a dynamics labeler's training data: reaches toward random
+/// targets with random gripper commands, reading nothing of the task but the hand (obs[0:3])
+/// and its gripper's mocap range. Each segment draws a target uniformly in the box [low, high],
+/// a gripper command in [-1, 1], a gain in [5, 25] and a length of 10 .. max_segment steps. It
+/// steers the mocap target (which it follows through AdvanceMocap from the hand's first
+/// position): actions are clip(gain * (target - mocap), -1, 1). When the hand lags the mocap by
+/// more than 3 cm and has stopped, or by more than 6 cm (blocked by a contact; a free hand at
+/// full speed lags it by about 2.5 cm), the segment ends and the mocap returns to the hand
+/// before the next one, so a blocked reach never winds the weld up and flings the hand when it
+/// slips. When given the task's expert, an episode first runs the epsilon-greedy expert for a
+/// number of steps drawn in [0, prefix] (so play also starts from states the task's expert
+/// reaches: a door ajar, a puck pushed), then plays. Deterministic per seed. Copyable.
+class PlayController {
+ public:
+  struct Settings {
+    Vec3 low{-0.35, 0.40, 0.05};
+    Vec3 high{0.35, 0.90, 0.35};
+    int max_segment = 120;
+    int prefix = 150;
+    double epsilon = 0.1;  // the expert prefix's noise
+  };
+
+  /// `task` may be null: play from the first step in the default gripper range. The box is
+  /// clipped to the gripper's mocap range.
+  PlayController(const TaskDefinition* task, const Settings& settings, uint64_t seed);
+
+  Expected<std::vector<double>> Act(const std::vector<double>& observation);
+
+ private:
+  void NewSegment();
+
+  std::optional<EpsilonGreedyExpert> expert_;
+  Settings settings_;
+  Gripper gripper_;
+  std::mt19937_64 rng_;
+  int prefix_left_ = 0;
+  bool started_ = false;
+  Vec3 mocap_{0, 0, 0};  // where the actions so far have put the mocap target
+  Vec3 last_hand_{0, 0, 0};
+  Vec3 target_{0, 0, 0};
+  double grip_ = -1;
+  double gain_ = 10;
+  int segment_left_ = 0;
+  bool returning_ = false;  // bringing the mocap back to a blocked hand
 };
 
 /// Per-episode outcome of an expert run.
