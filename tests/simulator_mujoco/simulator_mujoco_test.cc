@@ -497,6 +497,38 @@ TEST_F(MujocoSimulatorTest, RendersLargeAndHighQualityFrames) {
   EXPECT_EQ(sim_->Render(camera).status().code(), StatusCode::kInvalidArgument);
 }
 
+// the shadow map's size is a setting: a coarse map (cheap on a CPU renderer) still draws shadows,
+// but not the same ones as MetaWorld's 4096-texel map
+TEST(MujocoPluginTest, HighQualityShadowMapSizeIsASetting) {
+  Camera camera;
+  camera.width = camera.height = 128;
+  auto frame = [&](const std::string& config_text, bool high_quality) -> std::vector<uint8_t> {
+    auto config = Config::Parse(config_text);
+    EXPECT_TRUE(config.ok());
+    auto made = MakeSimulator(*config);
+    EXPECT_TRUE(made.ok()) << made.status().ToString();
+    if (!made.ok()) return {};
+    EXPECT_TRUE(made->sim->Build(testing::WorkScene()).ok());
+    EXPECT_TRUE(made->sim->Reset(Layout{}).ok());
+    Camera c = camera;
+    c.high_quality = high_quality;
+    auto image = made->sim->Render(c);
+    EXPECT_TRUE(image.ok()) << image.status().ToString();
+    return image.ok() ? image->pixels : std::vector<uint8_t>{};
+  };
+  const auto fast = frame("", false);
+  const auto fine = frame("hq_samples = 0\n", true);
+  const auto coarse = frame("hq_samples = 0\nhq_shadow_size = 512\n", true);
+  ASSERT_FALSE(fast.empty());
+  EXPECT_NE(coarse, fast);
+  EXPECT_NE(coarse, fine);
+  auto bad = Config::Parse("hq_shadow_size = 10\n");
+  ASSERT_TRUE(bad.ok());
+  auto refused = MakeSimulator(*bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().message(), HasSubstr("hq_shadow_size"));
+}
+
 TEST_F(MujocoSimulatorTest, DivergedPhysicsIsAnErrorNotASilentReset) {
   ASSERT_TRUE(sim_->Reset(Layout{}).ok());
   Control wild;

@@ -11,6 +11,10 @@ only with record_oracle_actions = true. Prints per task and pooled:
               class as the executed one (< -0.1, |a| <= 0.1, > 0.1): x, y, z, grip, and their mean
   hand cm     mean distance of the labelled hand (obs/state[0:3]) from the true one, per frame,
               when the labeler labels states that start with the hand
+  lateral cm  the part of that error across the camera's view (what the image shows), and
+  depth cm    the part along the ray from the camera to the true hand (what one view sees least),
+              from the camera the frames file records (MuJoCo's free camera: azimuth, elevation,
+              distance, lookat)
 
   tools/label_table/label_table.py --label runs/label-door-open [runs/label-door-close ...]
       [--name NAME] [--json FILE]
@@ -30,10 +34,25 @@ def classes(a):
     return np.where(a < -0.1, 0, np.where(a > 0.1, 2, 1))
 
 
+def camera_position(frames_file):
+    """The free camera's position from the frames file's `camera` attribute, or None."""
+    if not frames_file or not os.path.exists(frames_file):
+        return None
+    with h5py.File(frames_file, "r") as f:
+        text = f.attrs.get("camera")
+    if text is None:
+        return None
+    cam = json.loads(text.decode() if isinstance(text, bytes) else text)
+    az, el = np.radians(cam["azimuth"]), np.radians(cam["elevation"])
+    forward = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+    return np.asarray(cam["lookat"], dtype=float) - cam["distance"] * forward
+
+
 def load_run(run):
     with open(os.path.join(run, "label.json")) as f:
         summary = json.load(f)
     records = summary["records"]
+    eye = camera_position(summary.get("frames") or os.path.join(os.path.dirname(records), "frames.hdf5"))
     rows = []
     with h5py.File(summary["dataset"], "r") as data:
         placeholder = data.attrs.get("labelled_states", "") in ("none", b"none")
@@ -54,7 +73,14 @@ def load_run(run):
                 # obs/state holds the frame before each action; the frame after the last one is next_obs
                 labelled_hand = np.concatenate([states[:, :3], g["next_obs/state"][-1:, :3]])
                 m = min(len(hand), len(labelled_hand))
-                row["hand_cm"] = np.linalg.norm(labelled_hand[:m] - hand[:m], axis=1) * 100
+                error = labelled_hand[:m] - hand[:m]
+                row["hand_cm"] = np.linalg.norm(error, axis=1) * 100
+                if eye is not None:
+                    ray = hand[:m] - eye
+                    ray /= np.linalg.norm(ray, axis=1, keepdims=True)
+                    along = np.sum(error * ray, axis=1)
+                    row["depth_cm"] = np.abs(along) * 100
+                    row["lateral_cm"] = np.linalg.norm(error - along[:, None] * ray, axis=1) * 100
             rows.append(row)
     return summary, rows
 
@@ -66,6 +92,10 @@ def summarise(rows):
     hands = [r["hand_cm"] for r in rows if "hand_cm" in r]
     if hands:
         out["hand_error_cm"] = float(np.concatenate(hands).mean())
+    for key in ("lateral_cm", "depth_cm"):
+        parts = [r[key] for r in rows if key in r]
+        if parts:
+            out[key] = float(np.concatenate(parts).mean())
     return out
 
 
@@ -83,12 +113,13 @@ def main():
     tasks = sorted({r["task"] for r in rows})
     table = {"labeler": a.name or labeler, "tasks": {}, "pooled": summarise(rows)}
     print(f"labels of {a.name or labeler} against the generator's executed actions and true hand")
-    print(f"{'task':28s} {'x':>5s} {'y':>5s} {'z':>5s} {'grip':>5s} {'mean':>5s} {'hand cm':>8s}")
+    print(f"{'task':28s} {'x':>5s} {'y':>5s} {'z':>5s} {'grip':>5s} {'mean':>5s} {'hand cm':>8s} {'lateral':>8s} "
+          f"{'depth':>8s}")
     for task in tasks + ["pooled"]:
         s = table["pooled"] if task == "pooled" else summarise([r for r in rows if r["task"] == task])
         if task != "pooled":
             table["tasks"][task] = s
-        hand = f"{s['hand_error_cm']:8.2f}" if "hand_error_cm" in s else f"{'-':>8s}"
+        hand = " ".join(f"{s[k]:8.2f}" if k in s else f"{'-':>8s}" for k in ("hand_error_cm", "lateral_cm", "depth_cm"))
         print(f"{task:28s} " + " ".join(f"{v:5.2f}" for v in s["agreement"]) + f" {s['agreement_mean']:5.2f} {hand}")
     if a.json:
         with open(a.json, "w") as f:

@@ -35,6 +35,7 @@ struct MujocoSimulatorConfig {
   int offscreen_width = 512;
   int offscreen_height = 512;
   int hq_samples = 4;
+  int hq_shadow_size = 4096;
 
   template <typename Archive>
   void Serialize(Archive* a) {
@@ -55,6 +56,10 @@ struct MujocoSimulatorConfig {
     a->Visit(DEMOGEN_NVP(offscreen_height),
              "offscreen buffer height in pixels (largest camera height)", Range{1, 8192});
     a->Visit(DEMOGEN_NVP(hq_samples), "multisampling of high-quality frames", Range{0, 16});
+    a->Visit(DEMOGEN_NVP(hq_shadow_size),
+             "side in texels of the shadow map of high-quality frames (MetaWorld's 4096; on a CPU renderer most of "
+             "their cost: 512 is plenty for frames of 128 px)",
+             Range{64, 16384});
   }
 };
 
@@ -281,6 +286,7 @@ class MujocoSimulator final : public Simulator {
       options.buffer_width = config_.offscreen_width;
       options.buffer_height = config_.offscreen_height;
       options.hq_samples = config_.hq_samples;
+      options.hq_shadow_size = config_.hq_shadow_size;
       auto made = OffscreenRenderer::Create(options, host_.logger());
       if (!made.ok()) {
         render_unavailable_ = made.status();
