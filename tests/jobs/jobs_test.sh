@@ -80,7 +80,8 @@ set +e
   --set collect.images=false --set collect.videos=false --out "$work/dance" > "$work/dance.log" 2>&1
 code=$?
 set -e
-[ "$code" -ne 0 ] && grep -q "collect.policy" "$work/dance.log" && grep -q '"play"' "$work/dance.log" \
+[ "$code" -ne 0 ] && grep -q "collect.policy" "$work/dance.log" && grep -q "dance" "$work/dance.log" \
+  && grep -q "expert, play" "$work/dance.log" \
   || { echo "an unknown collect.policy was not refused by name"; cat "$work/dance.log"; exit 1; }
 
 # a run that fails part-way leaves no dataset that looks complete

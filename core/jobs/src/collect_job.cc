@@ -51,6 +51,7 @@ max = 500
 type = "string"
 doc = "who acts: \"expert\" (the task's scripted expert, epsilon-greedy) or \"play\" (task-agnostic robot play for a dynamics labeler: reaches toward random targets in [play_low, play_high] with random gripper commands, after up to play_prefix steps of the expert; provenance \"play\", never held out as expert validation)"
 default = "expert"
+choices = ["expert", "play"]
 
 [play_low]
 type = "float[]"
@@ -120,7 +121,8 @@ struct CollectSettings {
   int episodes = 20;
   double epsilon = 0.1;
   int noise_hold = 1;
-  bool play = false;
+  std::string policy = "expert";  // "expert" or "play": also the demos' provenance
+  bool play() const { return policy == "play"; }
   tasks::PlayController::Settings play_settings;
   int max_steps = 500;
   int steps_after_success = -1;
@@ -137,11 +139,7 @@ Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
   c.episodes = static_cast<int>(*s.GetInt("episodes"));
   c.epsilon = *s.GetDouble("epsilon");
   c.noise_hold = static_cast<int>(*s.GetInt("noise_hold"));
-  const std::string policy = *s.GetString("policy");
-  if (policy != "expert" && policy != "play") {
-    return InvalidArgumentError("collect.policy is '" + policy + "'. Fix: \"expert\" or \"play\"");
-  }
-  c.play = policy == "play";
+  c.policy = *s.GetString("policy");  // one of the schema's choices
   const std::vector<double> low = *s.GetDoubleArray("play_low"), high = *s.GetDoubleArray("play_high");
   if (low.size() != 3 || high.size() != 3) {
     return InvalidArgumentError("collect.play_low and collect.play_high are 3 numbers each (x, y, z in metres), e.g. "
@@ -194,7 +192,7 @@ Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c,
   DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> obs, env.Reset(seed));
   tasks::EpsilonGreedyExpert expert(env.task(), c.epsilon, tasks::ExpertNoiseSeed(seed), c.noise_hold);
   tasks::PlayController play(&env.task(), c.play_settings, tasks::ExpertNoiseSeed(seed) ^ 0x5bd1e995ULL);
-  DEMOGEN_RETURN_IF_ERROR(writer.BeginDemo({env.task().info, seed, c.play ? "play" : "expert"}));
+  DEMOGEN_RETURN_IF_ERROR(writer.BeginDemo({env.task().info, seed, c.policy}));
   std::unique_ptr<data::VideoWriter> video;
   if (c.videos) {
     data::VideoOptions options;
@@ -210,7 +208,7 @@ Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c,
       if (video) DEMOGEN_RETURN_IF_ERROR(video->Write(frame));
       frames.emplace(c.camera_name, std::move(frame));
     }
-    DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, c.play ? play.Act(obs) : expert.Act(obs));
+    DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, c.play() ? play.Act(obs) : expert.Act(obs));
     DEMOGEN_ASSIGN_OR_RETURN(tasks::StepResult step, env.Step(action));
     DEMOGEN_RETURN_IF_ERROR(writer.AppendStep(obs, action, step.reward, step.success, frames));
     obs = std::move(step.observation);
@@ -243,11 +241,11 @@ Status RunCollectJob(JobContext& context) {
   DEMOGEN_RETURN_IF_ERROR(MakeDirectory(datasets));
 
   HostLog().Info("collect: " + std::to_string(selected.size()) + " tasks x " + std::to_string(c.episodes) +
-                 (c.play ? " play episodes" : " demos") + " on " + backend + ", epsilon " + std::to_string(c.epsilon) +
+                 (c.play() ? " play episodes" : " demos") + " on " + backend + ", epsilon " + std::to_string(c.epsilon) +
                  (c.noise_hold > 1 ? " held " + std::to_string(c.noise_hold) + " steps" : "") + ", " +
                  std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height) + " frames");
   nlohmann::json summary = {{"simulator", backend}, {"episodes_per_task", c.episodes}, {"epsilon", c.epsilon},
-                            {"noise_hold", c.noise_hold}, {"policy", c.play ? "play" : "expert"},
+                            {"noise_hold", c.noise_hold}, {"policy", c.policy},
                             {"config_hash", context.config().Hash()}, {"tasks", nlohmann::json::object()}};
   Progress progress("collect", static_cast<int64_t>(selected.size()) * c.episodes, "demos");
   for (const tasks::TaskDefinition* task : selected) {
@@ -257,13 +255,13 @@ Status RunCollectJob(JobContext& context) {
                              {"max_steps", c.max_steps},
                              {"epsilon", c.epsilon},
                              {"noise_hold", c.noise_hold},
-                             {"policy", c.play ? "play" : "expert"},
+                             {"policy", c.policy},
                              {"camera", nlohmann::json::parse(data::CameraJson(c.camera, c.camera_name))},
                              {"task_file", task->source_file}};
     DEMOGEN_ASSIGN_OR_RETURN(std::string env_args, data::MakeEnvArgs(task->info.name, 2, kwargs.dump()));
     data::DatasetInfo info;
     info.env_args = env_args;
-    info.provenance = c.play ? "play" : "expert";
+    info.provenance = c.policy;
     info.fps = ControlRate(env.scene());
     info.compression_level = c.compression_level;
     info.attributes = {{"config_hash", context.config().Hash()}, {"simulator", backend}};
