@@ -7,6 +7,7 @@ add_library(demogen_tasks SHARED
   src/task_env.cc
   src/expert.cc
   src/knowledge.cc
+  src/plan_derivation.cc
   src/recording_simulator.cc
   src/demo_judge.cc)
 add_library(demogen::tasks ALIAS demogen_tasks)

@@ -172,7 +172,7 @@ TEST_F(FewShotTest, AnAntonymMirrorsTheMotionAlongTheArticulation) {
   const auto& example = (*suite_->Find("window-open"))->plan.steps;
   ASSERT_EQ(plan->steps.size(), example.size());
   for (size_t i = 0; i < example.size(); ++i) {
-    EXPECT_EQ(plan->steps[i].entity, "handleCloseStart");
+    EXPECT_EQ(plan->steps[i].entity, example[i].entity);  // names are kept, never rewritten
     EXPECT_NEAR(plan->steps[i].offset[0], -example[i].offset[0], 1e-9);  // the window slides along x
     EXPECT_NEAR(plan->steps[i].offset[1], example[i].offset[1], 1e-9);
     EXPECT_NEAR(plan->steps[i].offset[2], example[i].offset[2], 1e-9);

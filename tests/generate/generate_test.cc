@@ -86,7 +86,7 @@ class GenerateCliTest : public ::testing::Test {
 
 TEST_F(GenerateCliTest, TwoDemosWithTheFewShotExpanderWriteEveryOutput) {
   const fs::path run = scratch_ / "run";
-  Result r = Run("generate \"open the door\" --n 2 --width 64 --height 64 --out " + run.string());
+  Result r = Run("generate \"close the drawer\" --n 2 --width 64 --height 64 --out " + run.string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* f : {"config.resolved.toml", "run.log", "metrics.jsonl", "summary.json", "frames.hdf5"}) {
     EXPECT_TRUE(fs::exists(run / f)) << f;
@@ -101,15 +101,15 @@ TEST_F(GenerateCliTest, TwoDemosWithTheFewShotExpanderWriteEveryOutput) {
     ASSERT_TRUE(rec.is_object()) << "records/demo_" << i << ".json";
     EXPECT_EQ(rec["demo"], "demo_" + std::to_string(i));
     EXPECT_EQ(rec["seed"], i);
-    EXPECT_EQ(rec["task"], "door-open");
-    EXPECT_EQ(rec["sentence"], "open the door");
+    EXPECT_EQ(rec["task"], "drawer-close");
+    EXPECT_EQ(rec["sentence"], "close the drawer");
     const json& prompt = rec["prompt"];
     for (const char* k : {"instruction", "text", "objects", "actions", "context", "task"}) {
       EXPECT_TRUE(prompt.contains(k)) << k;
     }
-    EXPECT_EQ(prompt["instruction"], "open the door");
-    EXPECT_EQ(prompt["task"], "door-open");
-    EXPECT_THAT(prompt["objects"].get<std::vector<std::string>>(), Contains("door"));
+    EXPECT_EQ(prompt["instruction"], "close the drawer");
+    EXPECT_EQ(prompt["task"], "drawer-close");
+    EXPECT_THAT(prompt["objects"].get<std::vector<std::string>>(), Contains("drawer"));
     const json& plan = rec["plan"];
     EXPECT_TRUE(plan["rationale"].is_string());
     ASSERT_TRUE(plan["steps"].is_array());
@@ -130,8 +130,8 @@ TEST_F(GenerateCliTest, TwoDemosWithTheFewShotExpanderWriteEveryOutput) {
     }
     EXPECT_THAT(prov["examples"]["sets"].get<std::vector<std::string>>(), ElementsAre("fold1"));
     auto examples = prov["examples"]["example_tasks"].get<std::vector<std::string>>();
-    EXPECT_THAT(examples, Contains("door-close"));
-    EXPECT_THAT(examples, Not(Contains("door-open")));
+    EXPECT_THAT(examples, Contains("drawer-open"));
+    EXPECT_THAT(examples, Not(Contains("drawer-close")));
     EXPECT_EQ(prov["examples"]["planning"], "zero-shot");
     EXPECT_EQ(rec["generator_metadata"]["plugin"], "generator-render");
     EXPECT_FALSE(rec["generator_metadata"].contains("oracle_actions"));
@@ -152,7 +152,7 @@ TEST_F(GenerateCliTest, TwoDemosWithTheFewShotExpanderWriteEveryOutput) {
   json summary = ReadJson(run / "summary.json");
   ASSERT_TRUE(summary.is_object());
   EXPECT_EQ(summary["n"], 2);
-  EXPECT_EQ(summary["task"], "door-open");
+  EXPECT_EQ(summary["task"], "drawer-close");
   EXPECT_EQ(summary["accomplished"], accomplished);
   EXPECT_DOUBLE_EQ(summary["rate"].get<double>(), accomplished / 2.0);
   EXPECT_LE(summary["wilson95"][0].get<double>(), summary["rate"].get<double>());
@@ -181,8 +181,8 @@ TEST_F(GenerateCliTest, TwoDemosWithTheFewShotExpanderWriteEveryOutput) {
     EXPECT_EQ(s->width, 64);
     EXPECT_TRUE(s->has_pose_frames);
     EXPECT_EQ(s->sampled_frames, records[i]["generator_metadata"]["sampled_frames"].get<std::vector<int64_t>>());
-    EXPECT_EQ(s->task.name, "door-open");
-    EXPECT_EQ(s->task.instruction, "open the door");
+    EXPECT_EQ(s->task.name, "drawer-close");
+    EXPECT_EQ(s->task.instruction, "close the drawer");
     EXPECT_EQ(s->seed, static_cast<uint64_t>(i));
     EXPECT_DOUBLE_EQ(s->fps, 80.0);
   }
@@ -190,7 +190,7 @@ TEST_F(GenerateCliTest, TwoDemosWithTheFewShotExpanderWriteEveryOutput) {
   // and through h5py: frames only, no actions anywhere
   std::string check = std::string(DEMOGEN_PYTHON3) + " " + DEMOGEN_SOURCE_DIR +
                       "/tests/generate/check_frames_layout.py " + (run / "frames.hdf5").string() +
-                      " 64 64 2 door-open > " + (scratch_ / "h5py.txt").string() + " 2>&1";
+                      " 64 64 2 drawer-close > " + (scratch_ / "h5py.txt").string() + " 2>&1";
   int rc = std::system(check.c_str());
   std::ifstream h5py(scratch_ / "h5py.txt");
   std::string h5py_out((std::istreambuf_iterator<char>(h5py)), {});
@@ -265,18 +265,18 @@ TEST_F(GenerateCliTest, AnEmptySentenceIsAUsageError) {
   Result r = Run("generate \"\" --n 1 --out " + (scratch_ / "run").string());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_THAT(r.output, HasSubstr("generate.sentence is empty"));
-  Result bad_examples = Run("generate \"open the door\" --n 1 --examples fold9 --out " + (scratch_ / "run2").string());
+  Result bad_examples = Run("generate \"close the drawer\" --n 1 --examples fold9 --out " + (scratch_ / "run2").string());
   EXPECT_EQ(bad_examples.code, 2) << bad_examples.output;
   EXPECT_THAT(bad_examples.output, HasSubstr("generate.examples"));
   EXPECT_FALSE(fs::exists(scratch_ / "run2" / "frames.hdf5"));
 }
 
 TEST_F(GenerateCliTest, ExpandPrintsTheKeywordsAndTheMatchedTask) {
-  Result text = Run("expand \"open the door\"");
+  Result text = Run("expand \"close the drawer\"");
   ASSERT_EQ(text.code, 0) << text.output;
-  EXPECT_THAT(text.out, HasSubstr("task     : door-open"));
-  EXPECT_THAT(text.out, HasSubstr("objects  : door"));
-  EXPECT_THAT(text.out, HasSubstr("actions  : open"));
+  EXPECT_THAT(text.out, HasSubstr("task     : drawer-close"));
+  EXPECT_THAT(text.out, HasSubstr("objects  : drawer"));
+  EXPECT_THAT(text.out, HasSubstr("actions  : close"));
   EXPECT_THAT(text.out, HasSubstr("expander : expander-fewshot"));
   Result j = Run("expand \"close the drawer\" --json");
   ASSERT_EQ(j.code, 0) << j.output;
@@ -305,7 +305,7 @@ TEST_F(GenerateCliTest, ExpandRefusesWhatItCannotReadWithExitCode2) {
   Result empty = Run("expand \"\"");
   EXPECT_EQ(empty.code, 2) << empty.output;
   EXPECT_THAT(empty.output, HasSubstr("the task sentence is empty"));
-  Result plugin = Run("expand \"open the door\" --expander expander-nope");
+  Result plugin = Run("expand \"close the drawer\" --expander expander-nope");
   EXPECT_EQ(plugin.code, 2) << plugin.output;
   EXPECT_THAT(plugin.output, HasSubstr("no plugin named 'expander-nope'"));
   Result no_task = Run("expand \"reach the goal\" " + FixtureExpander(" --set 'prompt_expander.config.matched_task=\"\"'"));
@@ -320,34 +320,34 @@ TEST_F(GenerateCliTest, ExpandRefusesWhatItCannotReadWithExitCode2) {
 }
 
 TEST_F(GenerateCliTest, PlanUsesTheOtherFoldByDefaultAndOwnFoldOnRequest) {
-  Result j = Run("plan \"open the door\" --seed 3 --json");
+  Result j = Run("plan \"close the drawer\" --seed 3 --json");
   ASSERT_EQ(j.code, 0) << j.output;
   json p = json::parse(j.out, nullptr, false);
   ASSERT_TRUE(p.is_object()) << j.out;
-  EXPECT_EQ(p["task"], "door-open");
+  EXPECT_EQ(p["task"], "drawer-close");
   EXPECT_EQ(p["seed"], 3);
   EXPECT_THAT(p["examples"]["sets"].get<std::vector<std::string>>(), ElementsAre("fold1"));
   EXPECT_EQ(p["examples"]["planning"], "zero-shot");
-  EXPECT_THAT(p["examples"]["example_tasks"].get<std::vector<std::string>>(), Not(Contains("door-open")));
+  EXPECT_THAT(p["examples"]["example_tasks"].get<std::vector<std::string>>(), Not(Contains("drawer-close")));
   ASSERT_FALSE(p["plan"]["steps"].empty());
   for (const json& step : p["plan"]["steps"]) EXPECT_TRUE(step.contains("primitive") && step.contains("entity"));
 
-  Result text = Run("plan \"open the door\" --seed 3");
+  Result text = Run("plan \"close the drawer\" --seed 3");
   ASSERT_EQ(text.code, 0) << text.output;
-  EXPECT_THAT(text.out, HasSubstr("zero-shot: door-open is not among them"));
+  EXPECT_THAT(text.out, HasSubstr("zero-shot: drawer-close is not among them"));
   EXPECT_THAT(text.out, HasSubstr("episode seed 3"));
   EXPECT_THAT(text.out, HasSubstr("steps    :"));
 
-  Result own = Run("plan \"open the door\" --examples own-fold --json");
+  Result own = Run("plan \"close the drawer\" --examples own-fold --json");
   ASSERT_EQ(own.code, 0) << own.output;
   json o = json::parse(own.out, nullptr, false);
   EXPECT_EQ(o["examples"]["planning"], "few-shot");
-  EXPECT_THAT(o["examples"]["example_tasks"].get<std::vector<std::string>>(), Contains("door-open"));
+  EXPECT_THAT(o["examples"]["example_tasks"].get<std::vector<std::string>>(), Contains("drawer-close"));
 
-  Result mixed = Run("plan \"open the door\" --examples own-fold,fold1");
+  Result mixed = Run("plan \"close the drawer\" --examples own-fold,fold1");
   EXPECT_EQ(mixed.code, 2) << mixed.output;
   EXPECT_THAT(mixed.output, HasSubstr("stand alone"));
-  Result unknown_set = Run("plan \"open the door\" --examples fold9");
+  Result unknown_set = Run("plan \"close the drawer\" --examples fold9");
   EXPECT_EQ(unknown_set.code, 2) << unknown_set.output;
   EXPECT_THAT(unknown_set.output, HasSubstr("fold9"));
 }

@@ -12,6 +12,10 @@
 #include "demogen/core/host.h"
 #include "demogen/core/plugin_registry.h"
 #include "demogen/core/tasks/expert.h"
+#include "demogen/core/tasks/knowledge.h"
+#include "demogen/core/tasks/plan_derivation.h"
+#include "demogen/kinematics.h"
+#include "demogen/plan.h"
 #include "demogen/core/tasks/task_suite.h"
 #include "demogen/simulator.h"
 
@@ -182,6 +186,89 @@ TEST_F(ExpertMujocoTest, PlayRangesWidelyWithoutJumpsAndRepeatsPerSeed) {
       expert_first = *play.Act(*obs) == *expert.Act(*obs);
     }
     EXPECT_TRUE(expert_first) << name << ": no episode of five started with the expert";
+  }
+}
+
+
+// ---- few-shot plans derived from the experts ----------------------------------------------
+
+TEST_F(ExpertMujocoTest, ADerivedPlanFollowsTheExpertOntoTheManipulatedBody) {
+  const TaskDefinition& task = **suite_->Find("drawer-open");
+  auto env = TaskEnv::Create(*sim_, task);
+  ASSERT_TRUE(env.ok()) << env.status().ToString();
+  auto plan = DeriveExamplePlan(*env, 0);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  EXPECT_THAT(plan->rationale, ::testing::HasSubstr("manipulating 'drawer_link'"));
+  ASSERT_GE(plan->steps.size(), 3u);
+  const Scene scene = ApplyLayout(task.BuildScene(), *task.SampleLayout(0));
+  bool contact = false;
+  for (const PlanStep& s : plan->steps) {
+    ASSERT_NE(FindPlanPrimitive(s.primitive), nullptr) << s.primitive;
+    EXPECT_TRUE(FindSite(scene, s.entity) >= 0 || FindBody(scene, s.entity) >= 0) << s.entity;
+    EXPECT_GT(s.max_steps, 0);
+    EXPECT_GE(s.tolerance, 0.01);
+    contact = contact || s.primitive == "push";
+  }
+  EXPECT_TRUE(contact) << "the drawer moved, so some step moves it";
+  EXPECT_EQ(plan->steps.front().primitive, "move") << "the hand first goes to the handle through free space";
+  // the same run gives the same plan
+  auto again = DeriveExamplePlan(*env, 0);
+  ASSERT_TRUE(again.ok());
+  ASSERT_EQ(again->steps.size(), plan->steps.size());
+  for (size_t i = 0; i < plan->steps.size(); ++i) {
+    for (size_t k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(again->steps[i].offset[k], plan->steps[i].offset[k]);
+  }
+}
+
+TEST_F(ExpertMujocoTest, AReachDerivesPlansRelativeToTheGoalMarkerAndAGraspHoldsTheFingers) {
+  auto reach_env = TaskEnv::Create(*sim_, **suite_->Find("reach"));
+  ASSERT_TRUE(reach_env.ok());
+  auto reach = DeriveExamplePlan(*reach_env, 0);
+  ASSERT_TRUE(reach.ok()) << reach.status().ToString();
+  EXPECT_THAT(reach->rationale, ::testing::HasSubstr("nothing manipulated"));
+  for (const PlanStep& s : reach->steps) EXPECT_EQ(s.entity, "goal");
+  // the expert reaches within 5 cm and then settles: the last target is the goal itself
+  EXPECT_LT(Norm(reach->steps.back().offset), 0.02);
+
+  auto push_env = TaskEnv::Create(*sim_, **suite_->Find("push"));
+  ASSERT_TRUE(push_env.ok());
+  auto push = DeriveExamplePlan(*push_env, 0);
+  ASSERT_TRUE(push.ok()) << push.status().ToString();
+  auto grip = std::find_if(push->steps.begin(), push->steps.end(), [](const PlanStep& s) { return s.primitive == "grip"; });
+  ASSERT_NE(grip, push->steps.end()) << "the push expert grasps the puck";
+  EXPECT_EQ(grip->gripper, 1);
+  // the fingers close after the hand came down open, and the puck then goes to the goal marker
+  ASSERT_NE(grip, push->steps.begin());
+  EXPECT_LT((grip - 1)->gripper, 0);
+  EXPECT_EQ(push->steps.back().primitive, "slide");
+  EXPECT_EQ(push->steps.back().entity, "goal");
+}
+
+TEST_F(ExpertMujocoTest, AnExpertThatFailsAtTheExampleLayoutDerivesNoPlan) {
+  TaskDefinition task = **suite_->Find("drawer-open");
+  task.expert.phases.resize(1);
+  task.expert.phases[0].when = Expression();
+  auto idle = Expression::Parse("hand");
+  ASSERT_TRUE(idle.ok());
+  task.expert.phases[0].target = *idle;
+  auto env = TaskEnv::Create(*sim_, task);
+  ASSERT_TRUE(env.ok());
+  auto plan = DeriveExamplePlan(*env, 0);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(plan.status().message(), ::testing::HasSubstr("'drawer-open'"));
+  EXPECT_THAT(plan.status().message(), ::testing::HasSubstr("does not accomplish it"));
+}
+
+TEST_F(ExpertMujocoTest, TheKnowledgeOfAFoldCarriesPlansDerivedNotWritten) {
+  auto derived = BuildPlanningKnowledge(*suite_, {"fold1"}, 0, sim_.get());
+  ASSERT_TRUE(derived.ok()) << derived.status().ToString();
+  auto written = BuildPlanningKnowledge(*suite_, {"fold1"}, 0);
+  ASSERT_TRUE(written.ok());
+  ASSERT_EQ(derived->examples.size(), written->examples.size());
+  for (const PlanExample& e : derived->examples) {
+    EXPECT_THAT(e.plan.rationale, ::testing::HasSubstr("derived from the scripted expert of '" + e.task.name + "'"));
+    EXPECT_FALSE(e.plan.steps.empty()) << e.task.name;
   }
 }
 

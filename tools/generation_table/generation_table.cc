@@ -2,7 +2,10 @@
 // with the few-shot examples of the other fold (zero-shot) or its own fold (few-shot), executes
 // each plan on the render generator and reports how many executed motions accomplish the task.
 //
-//   generation-table [--n 20] [--set all] [--mode zero-shot|few-shot] [--seed 0] [--verbose]
+//   generation-table [--n 20] [--set all] [--mode zero-shot|few-shot] [--seed 0] [--plans derived|written]
+//                    [--example-seed 0] [--verbose]
+// --plans derived (the default): the few-shot examples' plans are cut from their own scripted
+// experts' runs at the example layout; written: the task files' [plan] sections (an ablation).
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -62,7 +65,8 @@ int main(int argc, char** argv) {
   using namespace demogen::core::tasks;
   int n = 20;
   uint64_t seed = 0;
-  bool verbose = false, fewshot = false;
+  bool verbose = false, fewshot = false, written = false;
+  uint64_t example_seed = 0;
   std::string set = "all", simulator = "simulator-mujoco";
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -77,10 +81,14 @@ int main(int argc, char** argv) {
       set = v, ++i;
     } else if (a == "--simulator" && v) {
       simulator = v, ++i;
+    } else if (a == "--plans" && v) {
+      written = std::string(v) == "written", ++i;
+    } else if (a == "--example-seed" && v) {
+      example_seed = std::strtoull(v, nullptr, 10), ++i;
     } else if (a == "--mode" && v) {
       fewshot = std::string(v) == "few-shot", ++i;
     } else {
-      std::cerr << "usage: generation-table [--n N] [--set NAME] [--mode zero-shot|few-shot] [--seed S] [--simulator NAME] [--verbose]\n";
+      std::cerr << "usage: generation-table [--n N] [--set NAME] [--mode zero-shot|few-shot] [--seed S] [--simulator NAME] [--plans derived|written] [--example-seed S] [--verbose]\n";
       return 2;
     }
   }
@@ -104,7 +112,7 @@ int main(int argc, char** argv) {
     if (!prompt.ok()) return std::cerr << name << ": " << prompt.status().ToString() << "\n", 1;
     auto fold = fewshot ? OwnFold(*suite, name) : OtherFold(*suite, name);
     if (!fold.ok()) return std::cerr << fold.status().ToString() << "\n", 1;
-    auto knowledge = BuildPlanningKnowledge(*suite, {*fold});
+    auto knowledge = BuildPlanningKnowledge(*suite, {*fold}, example_seed, written ? nullptr : sim.get());
     if (!knowledge.ok()) return std::cerr << knowledge.status().ToString() << "\n", 1;
     if (auto s = expander->Learn(*knowledge); !s.ok()) return std::cerr << s.ToString() << "\n", 1;
     RecordingSimulator rec(*sim);
@@ -115,13 +123,26 @@ int main(int argc, char** argv) {
       auto setup = task->SampleEpisode(seed + static_cast<uint64_t>(i));
       if (!setup.ok()) return std::cerr << setup.status().ToString() << "\n", 1;
       auto plan = expander->Plan(*prompt, ApplyLayout(task->BuildScene(), setup->layout));
+      auto print_example = [&](const std::string& source) {
+        for (const PlanExample& ex : knowledge->examples) {
+          if (source.find("'" + ex.task.name + "'") == std::string::npos) continue;
+          std::cerr << "  example " << ex.task.name << ": " << ex.plan.rationale << "\n";
+          for (const PlanStep& s : ex.plan.steps) {
+            std::fprintf(stderr, "    %-8s %-20s (%.3f, %.3f, %.3f) g=%.1f gain=%.0f tol=%.3f max=%d %s\n", s.primitive.c_str(),
+                         s.entity.c_str(), s.offset[0], s.offset[1], s.offset[2], s.gripper, s.gain, s.tolerance, s.max_steps,
+                         s.purpose.c_str());
+          }
+        }
+      };
       if (!plan.ok()) {
         if (verbose) std::cerr << name << " seed " << i << ": " << plan.status().message() << "\n";
+        if (verbose && i == 0) print_example("'" + name + "'");
         continue;
       }
       size_t q = plan->rationale.find('\'');
       from = plan->rationale.substr(q + 1, plan->rationale.find('\'', q + 1) - q - 1);
       if (verbose && i == 0) {
+        print_example(plan->rationale);
         std::cerr << name << ": " << plan->rationale << "\n";
         for (const PlanStep& s : plan->steps) {
           std::fprintf(stderr, "  %-8s %-20s (%.3f, %.3f, %.3f) g=%.1f gain=%.0f tol=%.3f max=%d %s\n", s.primitive.c_str(),
@@ -144,7 +165,20 @@ int main(int argc, char** argv) {
       if (!judged.ok()) return std::cerr << name << ": " << judged.status().ToString() << "\n", 1;
       bool success = judged->accomplished;
       ok += success;
-      if (verbose) std::fprintf(stderr, "  seed %llu: %s, %zu steps\n", static_cast<unsigned long long>(seed + i), success ? "accomplished" : "not accomplished", rec.readouts().size() - 1);
+      if (verbose) {
+        if (std::getenv("GENERATION_TABLE_TRACE") != nullptr) {
+          for (size_t r = 0; r < rec.readouts().size(); r += 5) {
+            auto at = TaskStateOf(*task, rec.readouts()[r], setup->goal);
+            std::fprintf(stderr, "    step %zu hand (%.3f, %.3f, %.3f) obj (%.3f, %.3f, %.3f)\n", r, at->hand[0], at->hand[1],
+                         at->hand[2], at->obj[0], at->obj[1], at->obj[2]);
+          }
+        }
+        auto st = TaskStateOf(*task, rec.readouts().back(), setup->goal);
+        std::fprintf(stderr, "  seed %llu: %s, %zu steps; at the end hand (%.3f, %.3f, %.3f) obj (%.3f, %.3f, %.3f) goal (%.3f, %.3f, %.3f)\n",
+                     static_cast<unsigned long long>(seed + i), success ? "accomplished" : "not accomplished",
+                     rec.readouts().size() - 1, st->hand[0], st->hand[1], st->hand[2], st->obj[0], st->obj[1], st->obj[2],
+                     st->goal[0], st->goal[1], st->goal[2]);
+      }
     }
     total += n;
     total_ok += ok;

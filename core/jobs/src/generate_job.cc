@@ -76,6 +76,12 @@ doc = "seed of the layout the few-shot examples' scenes are shown at"
 default = 0
 min = 0
 
+[plans]
+type = "string"
+doc = "the few-shot examples' plans: \"derived\" (cut from each few-shot task's own scripted expert, run at the example layout on the configured simulator) or \"written\" (the task files' [plan] sections; an ablation: they were written with the other fold's tasks in view)"
+default = "derived"
+choices = ["derived", "written"]
+
 [tasks_dir]
 type = "string"
 doc = "folder of task files (relative to the working directory); empty: the shipped configs/tasks"
@@ -160,9 +166,10 @@ Expected<ExpandedPrompt> ExpandWithVocabulary(PromptExpander& expander, const st
 // step 3: the examples of `examples` for planning `task`, learned by the expander
 Expected<FewShotChoice> LearnFewShot(PromptExpander& expander, const tasks::TaskSuite& suite,
                                      const std::vector<std::string>& examples, const std::string& task,
-                                     uint64_t example_seed) {
+                                     uint64_t example_seed, Simulator* derive_on) {
   FewShotChoice choice;
   choice.example_seed = example_seed;
+  choice.derived = derive_on != nullptr;
   const bool special = std::any_of(examples.begin(), examples.end(),
                                    [](const std::string& e) { return e == kOtherFold || e == kOwnFold; });
   if (special && examples.size() != 1) {
@@ -181,7 +188,7 @@ Expected<FewShotChoice> LearnFewShot(PromptExpander& expander, const tasks::Task
   } else {
     choice.sets = examples;
   }
-  auto knowledge = tasks::BuildPlanningKnowledge(suite, choice.sets, example_seed);
+  auto knowledge = tasks::BuildPlanningKnowledge(suite, choice.sets, example_seed, derive_on);
   if (!knowledge.ok()) return config_error(knowledge.status());
   for (const PlanExample& e : knowledge->examples) {
     choice.example_tasks.push_back(e.task.name);
@@ -224,6 +231,7 @@ ordered_json FewShotToJson(const FewShotChoice& f) {
   return {{"sets", f.sets},
           {"example_tasks", f.example_tasks},
           {"example_seed", f.example_seed},
+          {"plans", f.derived ? "derived from the few-shot experts" : "written in the task files (ablation)"},
           {"planning", f.target_among_examples ? "few-shot" : "zero-shot"}};
 }
 
@@ -243,6 +251,7 @@ struct GenerateSettings {
   uint64_t first_seed = 0;
   std::vector<std::string> examples;
   uint64_t example_seed = 0;
+  bool derived_plans = true;
   int max_frames = 36;
   int frame_skip = 3;
   int compression_level = 4;
@@ -256,6 +265,7 @@ Expected<GenerateSettings> ReadSettings(const Config& s, int64_t engine_seed) {
   g.first_seed = static_cast<uint64_t>(*s.GetInt("first_seed") + engine_seed);
   g.examples = *s.GetStringArray("examples");
   g.example_seed = static_cast<uint64_t>(*s.GetInt("example_seed"));
+  g.derived_plans = *s.GetString("plans") == "derived";
   g.max_frames = static_cast<int>(*s.GetInt("max_frames"));
   g.frame_skip = static_cast<int>(*s.GetInt("frame_skip"));
   g.compression_level = static_cast<int>(*s.GetInt("compression_level"));
@@ -318,7 +328,11 @@ Expected<PlanPreview> PlanSentence(const RunConfig& config, PluginRegistry& regi
   DEMOGEN_ASSIGN_OR_RETURN(const tasks::TaskDefinition* task, suite.Find(p.expansion.prompt.task));
   DEMOGEN_ASSIGN_OR_RETURN(auto examples, section.GetStringArray("examples"));
   const auto example_seed = static_cast<uint64_t>(*section.GetInt("example_seed"));
-  DEMOGEN_ASSIGN_OR_RETURN(p.fewshot, LearnFewShot(*expander, suite, examples, task->info.name, example_seed));
+  std::shared_ptr<Simulator> simulator;
+  if (*section.GetString("plans") == "derived") {
+    DEMOGEN_ASSIGN_OR_RETURN(simulator, CreateConfigured<Simulator>(config, registry, ""));
+  }
+  DEMOGEN_ASSIGN_OR_RETURN(p.fewshot, LearnFewShot(*expander, suite, examples, task->info.name, example_seed, simulator.get()));
   DEMOGEN_ASSIGN_OR_RETURN(tasks::EpisodeSetup setup, task->SampleEpisode(seed));
   DEMOGEN_ASSIGN_OR_RETURN(p.plan, PlanEpisode(*expander, p.expansion.prompt, *task, setup));
   return p;
@@ -390,7 +404,8 @@ Status RunGenerateJob(JobContext& context) {
   // the few-shot boundary: vocabulary, sentence, matched task, then the examples
   DEMOGEN_ASSIGN_OR_RETURN(ExpandedPrompt prompt, ExpandWithVocabulary(*expander, expander_info.name, suite, g.sentence));
   DEMOGEN_ASSIGN_OR_RETURN(const tasks::TaskDefinition* task, suite.Find(prompt.task));
-  DEMOGEN_ASSIGN_OR_RETURN(FewShotChoice fewshot, LearnFewShot(*expander, suite, g.examples, task->info.name, g.example_seed));
+  DEMOGEN_ASSIGN_OR_RETURN(FewShotChoice fewshot, LearnFewShot(*expander, suite, g.examples, task->info.name, g.example_seed,
+                                                               g.derived_plans ? simulator.get() : nullptr));
   HostLog().Info("generate: '" + g.sentence + "' -> " + task->info.name + " (" + prompt.text + "); examples " +
                  ListOrDash(fewshot.sets) + " = " + ListOrDash(fewshot.example_tasks) +
                  (fewshot.target_among_examples ? " (few-shot)" : " (zero-shot)") + "; " + std::to_string(g.demos) +

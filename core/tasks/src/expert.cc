@@ -58,6 +58,16 @@ Expected<std::vector<double>> Expert::Act(const std::vector<double>& obs) const 
   return action;
 }
 
+Expected<Vec3> Expert::Target(const std::vector<double>& obs) const {
+  DEMOGEN_ASSIGN_OR_RETURN(Environment env, PointsFor(obs));
+  DEMOGEN_ASSIGN_OR_RETURN(int index, PhaseIn(env));
+  auto target = task_->expert.phases[static_cast<size_t>(index)].target.EvaluateVec(env);
+  if (!target.ok()) {
+    return target.status().WithPrefix(task_->source_file + ": expert.phases[" + std::to_string(index) + "].target");
+  }
+  return *target;
+}
+
 Expected<std::vector<double>> EpsilonGreedyExpert::Act(const std::vector<double>& obs) {
   DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert_.Act(obs));
   if (held_left_ > 0) {  // a held random action: no draw this step

@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <set>
 
+#include "demogen/core/tasks/plan_derivation.h"
+#include "demogen/core/tasks/task_env.h"
 #include "demogen/kinematics.h"
 
 namespace demogen::core::tasks {
 
 Expected<PlanningKnowledge> BuildPlanningKnowledge(const TaskSuite& suite, const std::vector<std::string>& fewshot,
-                                                   uint64_t example_seed) {
+                                                   uint64_t example_seed, Simulator* derive_on) {
   PlanningKnowledge k;
   for (const std::string& name : suite.TaskNames()) {
     DEMOGEN_ASSIGN_OR_RETURN(const TaskDefinition* t, suite.Find(name));
@@ -21,7 +23,7 @@ Expected<PlanningKnowledge> BuildPlanningKnowledge(const TaskSuite& suite, const
     for (const std::string& name : names) {
       if (!seen.insert(name).second) continue;
       DEMOGEN_ASSIGN_OR_RETURN(const TaskDefinition* t, suite.Find(name));
-      if (t->plan.steps.empty()) {
+      if (derive_on == nullptr && t->plan.steps.empty()) {
         return InvalidArgumentError("few-shot task '" + name + "' (" + t->source_file +
                                     ") has no [plan]; add [[plan.steps]] so a planner can learn from it");
       }
@@ -29,7 +31,15 @@ Expected<PlanningKnowledge> BuildPlanningKnowledge(const TaskSuite& suite, const
       PlanExample e;
       e.task = {t->info.name, t->info.group, t->info.instruction};
       e.scene = ApplyLayout(t->BuildScene(), layout);
-      e.plan = t->plan;
+      if (derive_on != nullptr) {
+        auto env = TaskEnv::Create(*derive_on, *t);
+        if (!env.ok()) return env.status().WithPrefix("deriving the few-shot plan of '" + name + "'");
+        auto plan = DeriveExamplePlan(*env, example_seed);
+        if (!plan.ok()) return plan.status();
+        e.plan = std::move(*plan);
+      } else {
+        e.plan = t->plan;
+      }
       k.examples.push_back(std::move(e));
     }
   }

@@ -132,17 +132,6 @@ TaskWords WordsOf(const KnownTask& task, const Lexicon& lexicon) {
   return tw;
 }
 
-/// `name` with its last occurrence of `from` (any case) replaced by `to` in the same case.
-std::string SwapWord(const std::string& name, const std::string& from, const std::string& to) {
-  std::string lower = name;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-  size_t at = lower.rfind(from);
-  if (from.empty() || at == std::string::npos) return name;
-  std::string repl = to;
-  if (std::isupper(static_cast<unsigned char>(name[at]))) repl[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(repl[0])));
-  return name.substr(0, at) + repl + name.substr(at + from.size());
-}
-
 /// The rotation that turns an example's frame at an entity into the new scene's frame.
 struct FrameMap {
   Quat from{1, 0, 0, 0};  // example frame -> world
@@ -310,22 +299,15 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
   }
   c.score += ContextScore(target.context, ew.context, lex, &c.notes);
 
-  // entities: the same name, or the name with the action swapped for an antonym
+  // entities keep their names: the new scene must have each entity the example's plan uses
   SceneView ev(ex.scene);
   bool ex_wall = !ev.Walls().empty(), new_wall = !nv.Walls().empty();
   auto dropped = [&](const PlanStep& s) { return ex_wall && !new_wall && s.purpose.find("wall") != std::string::npos; };
   std::map<std::string, std::string> mapped;
   for (const PlanStep& s : ex.plan.steps) {
     if (s.entity.empty() || mapped.count(s.entity) || dropped(s)) continue;
-    std::string swapped = antonym ? SwapWord(s.entity, ew.action, target.action) : s.entity;
-    if (swapped != s.entity && nv.Has(swapped)) {
-      mapped[s.entity] = swapped;
-      c.notes.push_back("entity " + s.entity + " -> " + swapped);
-    } else if (nv.Has(s.entity)) {
-      mapped[s.entity] = s.entity;
-    } else {
-      return refuse("the scene has no '" + s.entity + "'" + (swapped != s.entity ? " nor '" + swapped + "'" : ""));
-    }
+    if (!nv.Has(s.entity)) return refuse("the scene has no '" + s.entity + "'");
+    mapped[s.entity] = s.entity;
   }
 
   // the plan's free object (if any), for goal-direction frames

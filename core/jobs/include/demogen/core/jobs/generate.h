@@ -28,6 +28,7 @@ struct FewShotChoice {
   std::vector<std::string> example_tasks;  // the tasks whose plans the expander was shown
   uint64_t example_seed = 0;               // the layout their scenes were shown at
   bool target_among_examples = false;      // true: few-shot; false: the task is planned zero-shot
+  bool derived = true;                     // plans cut from the few-shot experts (false: the task files' [plan])
 };
 
 /// The expander's reading of a sentence (`demogen expand`).

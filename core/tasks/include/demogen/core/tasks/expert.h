@@ -28,6 +28,9 @@ class Expert {
   /// The index of the phase Act would use (for tests and tools).
   Expected<int> Phase(const std::vector<double>& observation) const;
 
+  /// The waypoint the phase Act would use aims the hand at.
+  Expected<Vec3> Target(const std::vector<double>& observation) const;
+
  private:
   Expected<Environment> PointsFor(const std::vector<double>& observation) const;
   // the phase for points already computed from the observation

@@ -1,0 +1,56 @@
+// demogen/core/tasks/plan_derivation.h: the plan a few-shot task demonstrates, extracted from
+// what its own scripted expert does.
+//
+// A planner learns from few-shot examples written in the plan vocabulary of demogen/plan.h.
+// Those examples are not written by hand: DeriveExamplePlan runs the task's expert (no noise)
+// at the example layout on a real simulator and cuts the executed trajectory into plan steps.
+//   - Segments: maximal runs of control steps in one expert phase, split again where the
+//     gripper command changes sign; runs shorter than `min_segment` steps join the one before.
+//     A sign change of the gripper command becomes a holding step ("grip" / "release") that
+//     lasts as long as the fingers took to settle in the run.
+//   - A segment whose hand path strays more than `path_tolerance` from its straight chord is
+//     cut at the farthest point (Douglas-Peucker), each piece no shorter than `min_segment`.
+//   - The manipulated body: the jointed body whose points (its sites, its geoms' centres and
+//     those of the jointless bodies under it) moved most over the run; none when nothing moved
+//     more than 1 cm (a reach).
+//   - Each step's target is where the hand was at the end of its segment, relative to an
+//     entity of the scene: the manipulated body's site nearest to the hand when the body first
+//     moved (its origin when it has no site); for a segment that moves a free body, the goal
+//     marker; with no manipulated body, the goal marker (or the world when there is none).
+//     The offset is taken from the entity where it was when the segment began.
+//   - Primitive from what happened: "push" when the segment moved a jointed body, "slide" when
+//     it moved a free one, "descend" for a free move mostly downward, else "move". Gripper: the
+//     segment's mean command; gain: the expert phase's; tolerance: the distance the hand
+//     travelled in the segment's last two steps, within [0.01, 0.03] (0.01 for the last);
+//     max_steps: what the expert took, times `budget_factor`, plus `budget_slack`.
+//   - A step whose target lies within `obstacle_reach` of a box the scene calls "wall" says so
+//     in its purpose (the planner's rule for scenes without one reads it).
+// The run goes on for `after_success` steps past the first step the task's success predicate
+// holds (where the expert settles, not the edge of success). Targets are clipped to the
+// gripper's mocap box. FailedPrecondition when
+// the expert does not accomplish the task at that layout within the horizon.
+#pragma once
+
+#include <cstdint>
+
+#include "demogen/core/tasks/task_env.h"
+#include "demogen/status.h"
+#include "demogen/types.h"
+
+namespace demogen::core::tasks {
+
+struct DerivationSettings {
+  int min_segment = 3;
+  double budget_factor = 1.5;
+  int budget_slack = 20;
+  double obstacle_reach = 0.08;
+  int after_success = 20;
+  double path_tolerance = 0.01;
+};
+
+/// The plan `env`'s task demonstrates at the layout of `seed`, from one noiseless run of its
+/// scripted expert on `env`'s simulator. Deterministic for a backend. The rationale names the
+/// run (task, seed, steps, manipulated body).
+Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const DerivationSettings& settings = {});
+
+}  // namespace demogen::core::tasks
