@@ -21,6 +21,8 @@ constexpr double kGripDeadband = 0.2;   // |command| below this is neither open 
 constexpr double kSettled = 0.001;      // finger opening change per step below which the fingers have settled
 constexpr int kMinHold = 5, kMaxHold = 30;
 constexpr double kMinTolerance = 0.01, kMaxTolerance = 0.03;
+constexpr double kAcrossTableMargin = 0.05;  // x and y targets stay this far inside the mocap box: other
+                                             // layouts move the entity they are relative to
 constexpr double kAimReached = 0.05;    // an aim the hand came this near was a place to go
 constexpr double kToleranceSlack = 0.005;
 
@@ -166,8 +168,8 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
       }
     }
     const Vec3 hand = run[first].readout.hand;
-    entity = scene.bodies[static_cast<size_t>(body)].name;
-    double nearest = Norm(Sub(hand, run[first].readout.bodies[static_cast<size_t>(body)].pos));
+    entity = scene.bodies[static_cast<size_t>(body)].name;  // its origin when it carries no site
+    double nearest = 1e9;
     for (size_t s = 0; s < scene.sites.size(); ++s) {
       if (!RidesOn(scene, FindBody(scene, scene.sites[s].body), body)) continue;
       double d = Norm(Sub(hand, run[first].readout.sites[s]));
@@ -271,8 +273,9 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     // entity where the run started, plus the offset)
     const Vec3 at_start = EntityAt(scene, start, step.entity);
     for (size_t a = 0; a < 3; ++a) {
-      step.offset[a] = std::clamp(at_start[a] + step.offset[a], scene.gripper.mocap_low[a],
-                                  scene.gripper.mocap_high[a]) - at_start[a];
+      const double margin = a < 2 ? kAcrossTableMargin : 0.0;
+      step.offset[a] = std::clamp(at_start[a] + step.offset[a], scene.gripper.mocap_low[a] + margin,
+                                  scene.gripper.mocap_high[a] - margin) - at_start[a];
     }
     step.gripper = changes && !contact ? (previous_sign > 0 ? 1.0 : -1.0) : grip;
     step.gain = task.expert.phases[static_cast<size_t>(run[seg.begin].phase)].gain;

@@ -153,6 +153,35 @@ Quat GoalFrame(const SceneView& v, const std::string& object) {
   return AxisAngle({0, 0, 1}, std::atan2(d[1], d[0]));
 }
 
+/// An orthonormal frame at a fixed point of the scene, set by an articulation: for a hinge, x
+/// from the hinge axis out to the point, z along the axis, y = z x x (the way the hinge turns
+/// the point); for a slide, z along the slide and x, y across it.
+struct Basis {
+  Vec3 x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
+  bool hinge = false;
+  Vec3 ToLocal(const Vec3& o) const { return {Dot(o, x), Dot(o, y), Dot(o, z)}; }
+  Vec3 ToWorld(const Vec3& l) const { return Add(Add(Scale(x, l[0]), Scale(y, l[1])), Scale(z, l[2])); }
+};
+
+Basis ArticulationBasis(const SceneView& v, const Articulation& a, const Vec3& point) {
+  Basis b;
+  const Pose& f = v.BodyPose(a.body);
+  Vec3 axis = Normalized(Rotate(f.quat, a.joint->axis));
+  b.z = axis;
+  Vec3 out;
+  if (a.joint->type == JointType::kHinge) {
+    b.hinge = true;
+    Vec3 r = Sub(point, Transform(f, a.joint->anchor));
+    out = Sub(r, Scale(axis, Dot(r, axis)));
+  } else {
+    out = std::abs(axis[2]) < 0.9 ? Cross(axis, Vec3{0, 0, 1}) : Cross(axis, Vec3{1, 0, 0});
+  }
+  if (Norm(out) < 1e-9) out = std::abs(axis[2]) < 0.9 ? Cross(axis, Vec3{0, 0, 1}) : Cross(axis, Vec3{1, 0, 0});
+  b.x = Normalized(out);
+  b.y = Cross(b.z, b.x);
+  return b;
+}
+
 /// One example, adapted or refused.
 struct Candidate {
   const PlanExample* example = nullptr;
@@ -320,6 +349,17 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
     }
   }
 
+  // the plan's articulated entity (if any): steps relative to a fixed point (the goal marker)
+  // are carried in that articulation's frame at the point
+  std::string ex_joint_entity, new_joint_entity;
+  for (const PlanStep& s : ex.plan.steps) {
+    if (!s.entity.empty() && !dropped(s) && ev.ArticulationOf(s.entity).kind == Articulation::Kind::kJoint) {
+      ex_joint_entity = s.entity;
+      new_joint_entity = mapped[s.entity];
+      break;
+    }
+  }
+
   // another axis of motion costs (a button pressed from the front is not one pressed from above)
   for (const PlanStep& s : ex.plan.steps) {
     if (s.entity.empty() || dropped(s) || ev.ArticulationOf(s.entity).kind != Articulation::Kind::kJoint) continue;
@@ -352,6 +392,16 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
           f.mirror = true;
           f.motion = nv.MotionDirection(n.entity);
         }
+      } else if (!ex_joint_entity.empty() && nv.ArticulationOf(new_joint_entity).kind == Articulation::Kind::kJoint) {
+        // a fixed point where the articulated part is brought: the offset in the frame the
+        // articulation sets there; an antonym turns or slides the other way
+        Basis from = ArticulationBasis(ev, ev.ArticulationOf(ex_joint_entity), ev.Position(s.entity));
+        Basis to = ArticulationBasis(nv, nv.ArticulationOf(new_joint_entity), nv.Position(n.entity));
+        Vec3 local = from.ToLocal(s.offset);
+        if (antonym) (to.hinge ? local[1] : local[2]) = -(to.hinge ? local[1] : local[2]);
+        n.offset = to.ToWorld(local);
+        steps.push_back(n);
+        continue;
       } else if (!ex_object.empty()) {
         f.from = GoalFrame(ev, ex_object);
         f.to = GoalFrame(nv, new_object);

@@ -15,7 +15,7 @@
 //     more than 1 cm (a reach).
 //   - Each step's target is where the hand was at the end of its segment, relative to an
 //     entity of the scene: the manipulated body's site nearest to the hand when the body first
-//     moved (its origin when it has no site); for a segment that moves a free body, the goal
+//     moved (its origin only when it carries no site); for a segment that moves a free body, the goal
 //     marker; with no manipulated body, the goal marker (or the world when there is none).
 //     The offset is taken from the entity where it was when the segment began.
 //   - Primitive from what happened: "push" when the segment moved a jointed body, "slide" when
@@ -27,7 +27,8 @@
 //     in its purpose (the planner's rule for scenes without one reads it).
 // The run goes on for `after_success` steps past the first step the task's success predicate
 // holds (where the expert settles, not the edge of success). Targets are clipped to the
-// gripper's mocap box. FailedPrecondition when
+// gripper's mocap box, 5 cm inside it across the table (x, y), where other layouts move the
+// entity a target is relative to. FailedPrecondition when
 // the expert does not accomplish the task at that layout within the horizon.
 #pragma once
 
