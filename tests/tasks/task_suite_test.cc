@@ -1,6 +1,7 @@
 // The task suite as data: all 22 task files load, their scenes are well formed, layouts are
 // deterministic and in range, sets match the paper's folds, success predicates follow the
 // spec, and bad task files get messages with file:line, the key and a fix.
+#include "demogen/core/tasks/expert.h"
 #include "demogen/core/tasks/task_suite.h"
 
 #include <algorithm>
@@ -317,6 +318,25 @@ class BadTaskFileTest : public ::testing::Test {
 };
 
 TEST_F(BadTaskFileTest, TheGoodFileLoadsFromACopy) { EXPECT_TRUE(Load(Good()).ok()); }
+
+TEST_F(BadTaskFileTest, ATaskWithoutAnExpertLoadsAndItsExpertSaysWhatItCannotDo) {
+  std::string text = Good();
+  size_t expert = text.find("[expert]");
+  ASSERT_NE(expert, std::string::npos);
+  text.erase(expert);  // [expert] and the [plan] after it
+  std::string path = (dir_ / "bad.toml").string();
+  std::ofstream(path) << text;
+  auto task = LoadTaskFile(path);
+  ASSERT_TRUE(task.ok()) << task.status().ToString();
+  EXPECT_TRUE(task->expert.phases.empty());
+  EXPECT_TRUE(task->plan.steps.empty());
+  Expert e(*task);
+  auto act = e.Act(std::vector<double>(39, 0.0));
+  ASSERT_FALSE(act.ok());
+  EXPECT_EQ(act.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(act.status().message(), HasSubstr("has no [expert]"));
+  EXPECT_THAT(act.status().message(), HasSubstr("bad.toml"));
+}
 
 TEST_F(BadTaskFileTest, UnknownKeyNamesFileLineAndSuggestion) {
   std::string text = Good();

@@ -3,7 +3,11 @@
 // each plan on the render generator and reports how many executed motions accomplish the task.
 //
 //   generation-table [--n 20] [--set all] [--mode zero-shot|few-shot] [--seed 0] [--plans derived|written]
-//                    [--example-seed 0] [--verbose]
+//                    [--example-seed 0] [--tasks DIR] [--examples SET,...] [--sentence S] [--verbose]
+// --tasks: a folder of task files instead of configs/tasks; --examples: plan from these sets'
+// examples (instead of the other or own fold); --sentence: expand this sentence instead of
+// each task's instruction, and plan for the task it matches (a match to another task than the
+// row's counts as not planned).
 // --plans derived (the default): the few-shot examples' plans are cut from their own scripted
 // experts' runs at the example layout; written: the task files' [plan] sections (an ablation).
 #include <cstdio>
@@ -67,7 +71,8 @@ int main(int argc, char** argv) {
   uint64_t seed = 0;
   bool verbose = false, fewshot = false, written = false;
   uint64_t example_seed = 0;
-  std::string set = "all", simulator = "simulator-mujoco";
+  std::string set = "all", simulator = "simulator-mujoco", tasks_dir, sentence;
+  std::vector<std::string> example_sets;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -81,6 +86,19 @@ int main(int argc, char** argv) {
       set = v, ++i;
     } else if (a == "--simulator" && v) {
       simulator = v, ++i;
+    } else if (a == "--tasks" && v) {
+      tasks_dir = v, ++i;
+    } else if (a == "--sentence" && v) {
+      sentence = v, ++i;
+    } else if (a == "--examples" && v) {
+      std::string list = v;
+      for (size_t at = 0; at <= list.size();) {
+        size_t comma = list.find(',', at);
+        if (comma == std::string::npos) comma = list.size();
+        if (comma > at) example_sets.push_back(list.substr(at, comma - at));
+        at = comma + 1;
+      }
+      ++i;
     } else if (a == "--plans" && v) {
       written = std::string(v) == "written", ++i;
     } else if (a == "--example-seed" && v) {
@@ -88,11 +106,11 @@ int main(int argc, char** argv) {
     } else if (a == "--mode" && v) {
       fewshot = std::string(v) == "few-shot", ++i;
     } else {
-      std::cerr << "usage: generation-table [--n N] [--set NAME] [--mode zero-shot|few-shot] [--seed S] [--simulator NAME] [--plans derived|written] [--example-seed S] [--verbose]\n";
+      std::cerr << "usage: generation-table [--n N] [--set NAME] [--mode zero-shot|few-shot] [--seed S] [--simulator NAME] [--plans derived|written] [--example-seed S] [--tasks DIR] [--examples SET,...] [--sentence S] [--verbose]\n";
       return 2;
     }
   }
-  auto suite = TaskSuite::Load();
+  auto suite = tasks_dir.empty() ? TaskSuite::Load() : TaskSuite::Load(tasks_dir);
   if (!suite.ok()) return std::cerr << suite.status().ToString() << "\n", 1;
   auto names = suite->ResolveSet(set);
   if (!names.ok()) return std::cerr << names.status().ToString() << "\n", 1;
@@ -108,17 +126,24 @@ int main(int argc, char** argv) {
     const TaskDefinition* task = *suite->Find(name);
     auto vocab = BuildPlanningKnowledge(*suite, {});
     if (auto s = expander->Learn(*vocab); !s.ok()) return std::cerr << s.ToString() << "\n", 1;
-    auto prompt = expander->Expand(task->info.instruction);
-    if (!prompt.ok()) return std::cerr << name << ": " << prompt.status().ToString() << "\n", 1;
-    auto fold = fewshot ? OwnFold(*suite, name) : OtherFold(*suite, name);
+    auto prompt = expander->Expand(sentence.empty() ? task->info.instruction : sentence);
+    if (!prompt.ok() || prompt->task != name) {
+      std::string why = prompt.ok() ? "matched '" + prompt->task + "'" : prompt.status().message();
+      std::printf("%-26s %-9s %-26s %5d %5d  not planned: %s\n", name.c_str(), "", "", 0, n, why.c_str());
+      total += n;
+      continue;
+    }
+    Expected<std::string> fold = example_sets.empty() ? (fewshot ? OwnFold(*suite, name) : OtherFold(*suite, name))
+                                                      : Expected<std::string>(std::string("given"));
     if (!fold.ok()) return std::cerr << fold.status().ToString() << "\n", 1;
-    auto knowledge = BuildPlanningKnowledge(*suite, {*fold}, example_seed, written ? nullptr : sim.get());
+    auto knowledge = BuildPlanningKnowledge(*suite, example_sets.empty() ? std::vector<std::string>{*fold} : example_sets,
+                                            example_seed, written ? nullptr : sim.get());
     if (!knowledge.ok()) return std::cerr << knowledge.status().ToString() << "\n", 1;
     if (auto s = expander->Learn(*knowledge); !s.ok()) return std::cerr << s.ToString() << "\n", 1;
     RecordingSimulator rec(*sim);
     if (auto s = rec.Build(task->BuildScene()); !s.ok()) return std::cerr << s.ToString() << "\n", 1;
-    int ok = 0;
-    std::string from;
+    int ok = 0, planned = 0;
+    std::string from, refusal;
     for (int i = 0; i < n; ++i) {
       auto setup = task->SampleEpisode(seed + static_cast<uint64_t>(i));
       if (!setup.ok()) return std::cerr << setup.status().ToString() << "\n", 1;
@@ -135,6 +160,7 @@ int main(int argc, char** argv) {
         }
       };
       if (!plan.ok()) {
+        if (refusal.empty()) refusal = plan.status().message();
         if (verbose) std::cerr << name << " seed " << i << ": " << plan.status().message() << "\n";
         if (verbose && i == 0) print_example("'" + name + "'");
         continue;
@@ -150,6 +176,7 @@ int main(int argc, char** argv) {
                        s.purpose.c_str());
         }
       }
+      ++planned;
       GenerateRequest req;
       req.prompt = *prompt;
       req.plan = *plan;
@@ -182,7 +209,12 @@ int main(int argc, char** argv) {
     }
     total += n;
     total_ok += ok;
-    std::printf("%-26s %-9s %-26s %5d %5d\n", name.c_str(), fold->c_str(), from.c_str(), ok, n);
+    std::printf("%-26s %-9s %-26s %5d %5d", name.c_str(), fold->c_str(), from.c_str(), ok, n);
+    if (planned < n) {
+      std::string first = refusal.substr(0, refusal.find('\n'));
+      std::printf("  planned %d; first refusal: %s", planned, first.c_str());
+    }
+    std::printf("\n");
     std::fflush(stdout);
   }
   std::printf("%-26s %-9s %-26s %5d %5d\n", "total", "", "", total_ok, total);

@@ -34,6 +34,12 @@ Expected<int> Expert::Phase(const std::vector<double>& obs) const {
 
 Expected<int> Expert::PhaseIn(const Environment& env) const {
   const auto& phases = task_->expert.phases;
+  if (phases.empty()) {
+    return FailedPreconditionError(task_->source_file + ": task '" + task_->info.name +
+                                   "' has no [expert] (a scripted expert), so it cannot be collected, run as an expert "
+                                   "or shown as a few-shot example; plan and evaluate it zero-shot, or add [expert] "
+                                   "with [[expert.phases]]");
+  }
   for (size_t i = 0; i < phases.size(); ++i) {
     if (phases[i].when.empty()) return static_cast<int>(i);
     auto w = phases[i].when.EvaluateScalar(env);

@@ -837,11 +837,9 @@ Expected<TaskDefinition> ReadTask(const MergedDocument& doc) {
   } else {
     r.Fail("success", "missing; add [success] with threshold (and point, target, axes)");
   }
-  if (const toml::table* x = SubTable(r, t, "expert", "")) {
-    ReadExpert(r, *x, &task);
-  } else {
-    r.Fail("expert", "missing; add [expert] with [[expert.phases]]");
-  }
+  // [expert] is optional: a task without one can be planned zero-shot, generated and
+  // evaluated, but not collected nor shown as a few-shot example
+  if (const toml::table* x = SubTable(r, t, "expert", "")) ReadExpert(r, *x, &task);
   if (const toml::table* pl = SubTable(r, t, "plan", "")) ReadPlan(r, *pl, &task);
   if (r.errors().empty()) CheckReferences(r, &task);
 
