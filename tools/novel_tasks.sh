@@ -27,7 +27,7 @@ for f in "$here"/tests/data/novel_tasks/*.toml; do
 done
 printf '\nnovel = [%s]\n' "$(IFS=,; echo "${names[*]}")" >> "$work/tasks/sets.toml"
 grep -v '^#' "$here/tests/data/novel_tasks/phrasings.txt" | while IFS='|' read -r task phrase; do
-  task="$(echo "$task" | xargs)"; phrase="$(echo "$phrase" | xargs)"
+  task="$(echo "$task" | sed "s/^ *//; s/ *$//")"; phrase="$(echo "$phrase" | sed "s/^ *//; s/ *$//")"
   [ -n "$task" ] || continue
   row="$("$table" --tasks "$work/tasks" --set "$task" --examples fold1,fold2 --sentence "$phrase" --n "$n" --seed "$seed" | sed -n 2p)"
   printf '%-40s %s\n' "\"$phrase\"" "$row"

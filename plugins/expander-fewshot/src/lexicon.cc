@@ -136,6 +136,25 @@ Status Lexicon::SetTasks(const std::vector<KnownTask>& tasks) {
     objects_.insert(tw.object);
     tasks_.push_back(std::move(tw));
   }
+  // adjectives before the object ("the turned drawer", "the left window"): an object word only
+  // this instruction has, followed (before the next stopword) by an object word other tasks
+  // have, is a modifier of that object, which becomes the object
+  for (TaskWords& tw : tasks_) {
+    auto users = [&](const std::string& w) {
+      return std::count_if(tasks_.begin(), tasks_.end(), [&](const TaskWords& o) { return o.object == w; });
+    };
+    if (users(tw.object) > 1) continue;
+    std::vector<std::string> words = Normalise(tw.task.instruction);
+    auto at = std::find(words.begin(), words.end(), tw.object);
+    std::string head;
+    for (auto w = at + 1; w != words.end() && !stopwords_.count(*w); ++w) {
+      if (objects_.count(*w) && *w != tw.object) head = *w;
+    }
+    if (head.empty()) continue;
+    std::string modifier = tw.object;
+    tw.object = head;
+    if (users(modifier) == 0) objects_.erase(modifier);
+  }
   // second pass: everything else is context
   for (TaskWords& tw : tasks_) {
     for (const std::string& w : Normalise(tw.task.instruction)) {
