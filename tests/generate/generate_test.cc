@@ -212,7 +212,7 @@ TEST_F(GenerateCliTest, APlanThatBreaksMidRunLeavesNoCompleteFramesFile) {
                  FixtureExpander(" --set prompt_expander.config.good_plans=1"));
   EXPECT_NE(r.code, 0) << r.output;
   EXPECT_TRUE(r.code == 1 || r.code == 2) << r.code;
-  EXPECT_THAT(r.output, HasSubstr("demo_1 (seed 1): generating"));
+  EXPECT_THAT(r.output, HasSubstr("scene 1 (seed 1): generating"));
   EXPECT_THAT(r.output, HasSubstr("no-such-entity"));
   EXPECT_TRUE(fs::exists(run / "FAILED"));
   EXPECT_TRUE(fs::exists(run / "records" / "demo_0.json"));  // the demo before the failure is whole
@@ -241,6 +241,33 @@ TEST_F(GenerateCliTest, TheSentenceIsKeptVerbatimAndTheExpanderLearnsOnlyTheOthe
   EXPECT_THAT(rationale, HasSubstr("reach-wall"));
   EXPECT_THAT(rationale, Not(HasSubstr(" reach ")));
   EXPECT_THAT(rationale + " ", Not(HasSubstr(" reach ")));
+}
+
+TEST_F(GenerateCliTest, ASceneThePlannerRefusesIsRecordedAndTheOthersGoOn) {
+  const fs::path run = scratch_ / "run";
+  // "close the door" zero-shot from fold 2's examples: seed 100's scene is planned, seed 101's
+  // puts an approach target outside the hand's reach
+  Result r = Run("generate \"close the door\" --n 2 --first-seed 100 --width 32 --height 32 --out " + run.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.out, HasSubstr("1 of 2 scenes not planned"));
+  json summary = ReadJson(run / "summary.json");
+  EXPECT_EQ(summary["n"], 2);
+  EXPECT_EQ(summary["planned"], 1);
+  ASSERT_EQ(summary["refused"].size(), 1u);
+  EXPECT_EQ(summary["refused"][0]["seed"], 101);
+  EXPECT_THAT(summary["refused"][0]["reason"].get<std::string>(), HasSubstr("outside the hand's reach"));
+  json rec = ReadJson(run / "records" / "demo_0.json");
+  EXPECT_EQ(rec["seed"], 100);
+  EXPECT_FALSE(fs::exists(run / "records" / "demo_1.json"));
+  auto reader = demogen::core::data::FramesReader::Open(run / "frames.hdf5");
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  EXPECT_EQ(reader->demos().size(), 1u);
+
+  // no scene planned: the job fails and says why
+  const fs::path none = scratch_ / "none";
+  Result n = Run("generate \"close the door\" --n 1 --first-seed 101 --width 32 --height 32 --out " + none.string());
+  EXPECT_NE(n.code, 0);
+  EXPECT_THAT(n.output, HasSubstr("no scene of 'door-close' could be planned"));
 }
 
 TEST_F(GenerateCliTest, DemosThatFailTheTaskAreKeptAndCountedNotDropped) {

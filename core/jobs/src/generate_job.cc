@@ -8,7 +8,11 @@
 //   frames.hdf5              frames only (FramesWriter): frames, pose_frames, sampled_frames
 //   records/demo_<i>.json    prompt, task, plan, seed, provenance, generator metadata, and
 //                            whether the demo accomplished the task (reporting only)
-//   summary.json             counts, the rate with its Wilson interval, the examples used
+//   summary.json             counts, the rate with its Wilson interval (over every scene tried:
+//                            a scene the planner refuses counts as not accomplished), the
+//                            scenes refused with the planner's reason, the examples used
+// A scene the planner refuses (InvalidArgument: no plan exists for it) gets no demo; the
+// demos are numbered in the order they are written. The job fails when no scene is planned.
 #include "generate_job.h"
 
 #include <algorithm>
@@ -438,17 +442,32 @@ Status RunGenerateJob(JobContext& context) {
                                         {"simulator", PluginToJson(simulator_info)},
                                         {"examples", FewShotToJson(fewshot)},
                                         {"config_hash", config.Hash()}};
-  int accomplished = 0;
+  int accomplished = 0, planned = 0;
   ordered_json first_success_steps = ordered_json::array();
+  ordered_json refused = ordered_json::array();
+  std::string first_refusal;
   Progress progress("generate", g.demos, "demos");
   for (int i = 0; i < g.demos; ++i) {
     const uint64_t seed = g.first_seed + static_cast<uint64_t>(i);
-    const std::string name = "demo_" + std::to_string(i);
-    const std::string where = name + " (seed " + std::to_string(seed) + ")";
+    // demos are numbered in the order they are written: a scene the planner refuses has none
+    const std::string name = "demo_" + std::to_string(planned);
+    const std::string where = "scene " + std::to_string(i) + " (seed " + std::to_string(seed) + ")";
     DEMOGEN_ASSIGN_OR_RETURN(tasks::EpisodeSetup setup, task->SampleEpisode(seed));
     // a plan per demo: the scene differs with the seed
     auto plan = PlanEpisode(*expander, prompt, *task, setup);
+    if (!plan.ok() && plan.status().code() == StatusCode::kInvalidArgument) {
+      // the planner says no plan exists for this scene (a target out of reach, no example that
+      // applies): recorded, no demo written, the other scenes go on
+      HostLog().Warn(where + ": not planned: " + plan.status().message());
+      if (first_refusal.empty()) first_refusal = where + ": " + plan.status().message();
+      refused.push_back({{"index", i}, {"seed", seed}, {"reason", plan.status().message()}});
+      DEMOGEN_RETURN_IF_ERROR(context.run_dir().AppendMetric(
+          ordered_json{{"event", "generate.refused"}, {"index", i}, {"seed", seed}, {"reason", plan.status().message()}}.dump()));
+      progress.Tick(1, task->info.name + " refused");
+      continue;
+    }
     if (!plan.ok()) return plan.status().WithPrefix(where + ": planning");
+    ++planned;
     GenerateRequest request{prompt, *plan, task->BuildScene(), setup.layout, seed, g.camera, g.max_frames, g.frame_skip,
                             &recorder};
     auto demo = generator->Generate(request);
@@ -479,7 +498,7 @@ Status RunGenerateJob(JobContext& context) {
     const Image& first = demo->video.frames.front();
     ordered_json record = {
         {"demo", name},
-        {"index", i},
+        {"index", i},  // the scene: seed = first_seed + index
         {"seed", seed},
         {"sentence", g.sentence},
         {"prompt", PromptToJson(prompt)},
@@ -510,6 +529,10 @@ Status RunGenerateJob(JobContext& context) {
     progress.Tick(1, task->info.name + (judged.accomplished ? " ok" : " -"));
   }
   progress.Finish();
+  if (planned == 0) {
+    return InvalidArgumentError("no scene of '" + task->info.name + "' could be planned (" + std::to_string(g.demos) +
+                                " tried); the first: " + first_refusal);
+  }
   DEMOGEN_RETURN_IF_ERROR(frames.Commit());
 
   const Interval ci = WilsonInterval(accomplished, g.demos);
@@ -519,6 +542,8 @@ Status RunGenerateJob(JobContext& context) {
                           {"task", task->info.name},
                           {"n", g.demos},
                           {"first_seed", g.first_seed},
+                          {"planned", planned},
+                          {"refused", refused},
                           {"accomplished", accomplished},
                           {"rate", rate},
                           {"wilson95", {ci.low, ci.high}},
@@ -530,8 +555,12 @@ Status RunGenerateJob(JobContext& context) {
                           {"records", "records/"},
                           {"videos", "videos/"}};
   DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("summary.json", Dump(summary) + "\n"));
+  if (!refused.empty()) {
+    std::printf("%zu of %d scenes not planned (summary.json: refused); the first: %s\n", refused.size(), g.demos,
+                first_refusal.c_str());
+  }
   std::printf("generated %d demo%s of '%s' (task %s, %s from %s): %d/%d accomplished (%.2f, 95%% [%.2f, %.2f])\n%s\n",
-              g.demos, g.demos == 1 ? "" : "s", g.sentence.c_str(), task->info.name.c_str(), fewshot.target_among_examples ? "few-shot" : "zero-shot",
+              planned, planned == 1 ? "" : "s", g.sentence.c_str(), task->info.name.c_str(), fewshot.target_among_examples ? "few-shot" : "zero-shot",
               ListOrDash(fewshot.example_tasks).c_str(), accomplished, g.demos, rate, ci.low, ci.high,
               context.run_dir().File("summary.json").c_str());
   return OkStatus();
