@@ -100,6 +100,10 @@ int main(int argc, char** argv) {
       }
       ++i;
     } else if (a == "--plans" && v) {
+      if (std::string(v) != "written" && std::string(v) != "derived") {
+        std::cerr << "--plans: '" << v << "' is neither derived nor written\n";
+        return 2;
+      }
       written = std::string(v) == "written", ++i;
     } else if (a == "--example-seed" && v) {
       example_seed = std::strtoull(v, nullptr, 10), ++i;

@@ -263,7 +263,7 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     // (an aim far beyond, "climb toward z = 1", gives a direction, not a place)
     const Vec3 aim = run[seg.end - 1].aim;
     const bool aimed = Norm(Sub(aim, last_readout.hand)) < kAimReached;
-    Vec3 hand_end = aimed ? aim : last_readout.hand;
+    const Vec3 hand_end = aimed ? aim : last_readout.hand;
     const Vec3 travel = Sub(hand_end, before.hand);
     if (contact) step.primitive = FreeBody(scene.bodies[static_cast<size_t>(body)]) ? "slide" : "push";
     else if (-travel[2] > 0.5 * Norm(travel) && Norm(travel) > 0.01) step.primitive = "descend";
@@ -286,7 +286,7 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     if (last) step.tolerance = kMinTolerance;
     step.max_steps = static_cast<int>(std::ceil(settings.budget_factor * static_cast<double>(seg.end - seg.begin))) +
                      settings.budget_slack;
-    step.purpose = step.primitive + (contact ? " " + (body >= 0 ? scene.bodies[static_cast<size_t>(body)].name : "") : "") +
+    step.purpose = step.primitive + (contact ? " " + scene.bodies[static_cast<size_t>(body)].name : "") +
                    " (expert phase " + std::to_string(run[seg.begin].phase) + ", steps " + std::to_string(seg.begin + 1) +
                    "-" + std::to_string(seg.end) + ")";
     if (NearWall(scene, last_readout, hand_end, settings.obstacle_reach)) step.purpose += ", over the wall";

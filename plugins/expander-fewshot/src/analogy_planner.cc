@@ -2,9 +2,7 @@
 #include "analogy_planner.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <map>
 #include <set>
 #include <sstream>
 
@@ -332,41 +330,29 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
   SceneView ev(ex.scene);
   bool ex_wall = !ev.Walls().empty(), new_wall = !nv.Walls().empty();
   auto dropped = [&](const PlanStep& s) { return ex_wall && !new_wall && s.purpose.find("wall") != std::string::npos; };
-  std::map<std::string, std::string> mapped;
   for (const PlanStep& s : ex.plan.steps) {
-    if (s.entity.empty() || mapped.count(s.entity) || dropped(s)) continue;
-    if (!nv.Has(s.entity)) return refuse("the scene has no '" + s.entity + "'");
-    mapped[s.entity] = s.entity;
+    if (!s.entity.empty() && !dropped(s) && !nv.Has(s.entity)) return refuse("the scene has no '" + s.entity + "'");
   }
 
-  // the plan's free object (if any), for goal-direction frames
-  std::string ex_object, new_object;
-  for (const PlanStep& s : ex.plan.steps) {
-    if (!s.entity.empty() && !dropped(s) && ev.ArticulationOf(s.entity).kind == Articulation::Kind::kFree) {
-      ex_object = s.entity;
-      new_object = mapped[s.entity];
-      break;
+  // the plan's first entity that moves the given way, if any: its free object (for goal-direction
+  // frames) and its articulated part (steps relative to a fixed point, the goal marker, are
+  // carried in that articulation's frame at the point)
+  auto first_entity = [&](Articulation::Kind kind) {
+    for (const PlanStep& s : ex.plan.steps) {
+      if (!s.entity.empty() && !dropped(s) && ev.ArticulationOf(s.entity).kind == kind) return s.entity;
     }
-  }
-
-  // the plan's articulated entity (if any): steps relative to a fixed point (the goal marker)
-  // are carried in that articulation's frame at the point
-  std::string ex_joint_entity, new_joint_entity;
-  for (const PlanStep& s : ex.plan.steps) {
-    if (!s.entity.empty() && !dropped(s) && ev.ArticulationOf(s.entity).kind == Articulation::Kind::kJoint) {
-      ex_joint_entity = s.entity;
-      new_joint_entity = mapped[s.entity];
-      break;
-    }
-  }
+    return std::string();
+  };
+  const std::string object = first_entity(Articulation::Kind::kFree);
+  const std::string joint_entity = first_entity(Articulation::Kind::kJoint);
 
   // another axis of motion costs (a button pressed from the front is not one pressed from above)
   for (const PlanStep& s : ex.plan.steps) {
     if (s.entity.empty() || dropped(s) || ev.ArticulationOf(s.entity).kind != Articulation::Kind::kJoint) continue;
-    Vec3 a = ev.MotionDirection(s.entity), b = nv.MotionDirection(mapped[s.entity]);
+    Vec3 a = ev.MotionDirection(s.entity), b = nv.MotionDirection(s.entity);
     if (std::abs(Dot(a, b)) <= kParallel) {
       c.score -= kOtherAxisPenalty;
-      c.notes.push_back("'" + mapped[s.entity] + "' moves along " + Format(b) + " here, " + Format(a) + " in the example: offsets turned with its articulation");
+      c.notes.push_back("'" + s.entity + "' moves along " + Format(b) + " here, " + Format(a) + " in the example: offsets turned with its articulation");
     }
     break;
   }
@@ -380,7 +366,6 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
     }
     PlanStep n = s;
     if (!s.entity.empty()) {
-      n.entity = mapped[s.entity];
       FrameMap f;
       Articulation a = ev.ArticulationOf(s.entity);
       if (a.kind == Articulation::Kind::kJoint) {
@@ -392,19 +377,19 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
           f.mirror = true;
           f.motion = nv.MotionDirection(n.entity);
         }
-      } else if (!ex_joint_entity.empty() && nv.ArticulationOf(new_joint_entity).kind == Articulation::Kind::kJoint) {
+      } else if (!joint_entity.empty() && nv.ArticulationOf(joint_entity).kind == Articulation::Kind::kJoint) {
         // a fixed point where the articulated part is brought: the offset in the frame the
         // articulation sets there; an antonym turns or slides the other way
-        Basis from = ArticulationBasis(ev, ev.ArticulationOf(ex_joint_entity), ev.Position(s.entity));
-        Basis to = ArticulationBasis(nv, nv.ArticulationOf(new_joint_entity), nv.Position(n.entity));
+        Basis from = ArticulationBasis(ev, ev.ArticulationOf(joint_entity), ev.Position(s.entity));
+        Basis to = ArticulationBasis(nv, nv.ArticulationOf(joint_entity), nv.Position(s.entity));
         Vec3 local = from.ToLocal(s.offset);
         if (antonym) (to.hinge ? local[1] : local[2]) = -(to.hinge ? local[1] : local[2]);
         n.offset = to.ToWorld(local);
         steps.push_back(n);
         continue;
-      } else if (!ex_object.empty()) {
-        f.from = GoalFrame(ev, ex_object);
-        f.to = GoalFrame(nv, new_object);
+      } else if (!object.empty()) {
+        f.from = GoalFrame(ev, object);
+        f.to = GoalFrame(nv, object);
       }
       n.offset = f.Apply(s.offset);
     }

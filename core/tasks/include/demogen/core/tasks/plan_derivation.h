@@ -13,16 +13,21 @@
 //   - The manipulated body: the jointed body whose points (its sites, its geoms' centres and
 //     those of the jointless bodies under it) moved most over the run; none when nothing moved
 //     more than 1 cm (a reach).
-//   - Each step's target is where the hand was at the end of its segment, relative to an
-//     entity of the scene: the manipulated body's site nearest to the hand when the body first
-//     moved (its origin only when it carries no site); for a segment that moves a free body, the goal
-//     marker; with no manipulated body, the goal marker (or the world when there is none).
+//   - Each step's target is where the expert aimed the hand at the segment's last step when
+//     the hand came within 5 cm of that aim (the step then ends as near it as the expert's hand
+//     was), else where the hand was (an aim far beyond, "climb toward z = 1", is a direction,
+//     not a place). It is relative to an entity of the scene: the manipulated body's site
+//     nearest to the hand when the body first moved (its origin only when it carries no site);
+//     for a segment in contact, when the body moved toward the goal marker over the run, the
+//     goal marker; with no manipulated body, the goal marker (or the world when there is none).
 //     The offset is taken from the entity where it was when the segment began.
 //   - Primitive from what happened: "push" when the segment moved a jointed body, "slide" when
 //     it moved a free one, "descend" for a free move mostly downward, else "move". Gripper: the
-//     segment's mean command; gain: the expert phase's; tolerance: the distance the hand
-//     travelled in the segment's last two steps, within [0.01, 0.03] (0.01 for the last);
-//     max_steps: what the expert took, times `budget_factor`, plus `budget_slack`.
+//     segment's mean command (a free move during which the sign changed keeps the old one and
+//     is followed by the hold step; a segment in contact is preceded by it); gain: the expert
+//     phase's; tolerance: as above for an aim, else the distance the hand travelled in the
+//     segment's last two steps within [0.01, 0.03], and 0.01 for the last step; max_steps: what
+//     the expert took, times `budget_factor`, plus `budget_slack`.
 //   - A step whose target lies within `obstacle_reach` of a box the scene calls "wall" says so
 //     in its purpose (the planner's rule for scenes without one reads it).
 // The run goes on for `after_success` steps past the first step the task's success predicate
