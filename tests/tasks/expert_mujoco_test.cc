@@ -244,6 +244,46 @@ TEST_F(ExpertMujocoTest, AReachDerivesPlansRelativeToTheGoalMarkerAndAGraspHolds
   EXPECT_EQ(push->steps.back().entity, "goal");
 }
 
+TEST_F(ExpertMujocoTest, ADerivedPlanEndsWhereTheTaskIsDoneAndChangesTheFingersOnTheWay) {
+  // door-lock's expert pushes the lock down past the edge of success, then lifts the hand away
+  auto lock_env = TaskEnv::Create(*sim_, **suite_->Find("door-lock"));
+  ASSERT_TRUE(lock_env.ok());
+  DerivationSettings keep;
+  keep.trim_after_success = false;
+  auto untrimmed = DeriveExamplePlan(*lock_env, 0, keep);
+  ASSERT_TRUE(untrimmed.ok()) << untrimmed.status().ToString();
+  ASSERT_EQ(untrimmed->steps.back().primitive, "move") << "the expert's retreat, the premise of this test";
+  auto trimmed = DeriveExamplePlan(*lock_env, 0);
+  ASSERT_TRUE(trimmed.ok()) << trimmed.status().ToString();
+  EXPECT_EQ(trimmed->steps.back().primitive, "push") << "the push that settles the lock stays, the retreat goes";
+  EXPECT_LT(trimmed->steps.size(), untrimmed->steps.size());
+
+  // window-open's expert closes its fingers in free space on the way to the handle
+  auto window_env = TaskEnv::Create(*sim_, **suite_->Find("window-open"));
+  ASSERT_TRUE(window_env.ok());
+  auto holds_before_contact = [](const MotionPlan& plan) {
+    int holds = 0;
+    for (const PlanStep& s : plan.steps) {
+      if (s.primitive == "push") break;
+      holds += s.primitive == "grip" || s.primitive == "release";
+    }
+    return holds;
+  };
+  auto first_push = [](const MotionPlan& plan) {
+    return std::find_if(plan.steps.begin(), plan.steps.end(), [](const PlanStep& s) { return s.primitive == "push"; });
+  };
+  DerivationSettings stop;
+  stop.fingers_on_the_way = false;
+  auto stopping = DeriveExamplePlan(*window_env, 0, stop);
+  ASSERT_TRUE(stopping.ok()) << stopping.status().ToString();
+  ASSERT_GT(holds_before_contact(*stopping), 0) << "a hand that stops to close its fingers, the premise of this test";
+  auto moving = DeriveExamplePlan(*window_env, 0);
+  ASSERT_TRUE(moving.ok()) << moving.status().ToString();
+  EXPECT_EQ(holds_before_contact(*moving), 0);
+  ASSERT_NE(first_push(*moving), moving->steps.end());
+  EXPECT_GT(first_push(*moving)->gripper, 0) << "the fingers are closed by the time the hand pushes";
+}
+
 TEST_F(ExpertMujocoTest, AnExpertThatFailsAtTheExampleLayoutDerivesNoPlan) {
   TaskDefinition task = **suite_->Find("drawer-open");
   task.expert.phases.resize(1);

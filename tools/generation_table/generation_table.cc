@@ -30,6 +30,8 @@
 
 namespace {
 
+constexpr double kIdle = 0.0005;  // a control step in which the hand moved less than this (m) was idle
+
 class StderrLogger final : public demogen::Logger {
  public:
   void Log(demogen::LogLevel level, std::string_view message) override {
@@ -124,8 +126,9 @@ int main(int argc, char** argv) {
   auto generator = Make<VideoGenerator>(reg, "generator-render");
   auto sim = Make<Simulator>(reg, simulator);
 
-  std::printf("%-26s %-9s %-26s %5s %5s\n", "task", "examples", "adapted from", "ok", "n");
-  int total = 0, total_ok = 0;
+  std::printf("%-26s %-9s %-26s %5s %5s %6s %5s\n", "task", "examples", "adapted from", "ok", "n", "steps", "idle");
+  int total = 0, total_ok = 0, total_planned = 0;
+  size_t total_steps = 0, total_idle = 0;
   for (const std::string& name : *names) {
     const TaskDefinition* task = *suite->Find(name);
     auto vocab = BuildPlanningKnowledge(*suite, {});
@@ -147,6 +150,7 @@ int main(int argc, char** argv) {
     RecordingSimulator rec(*sim);
     if (auto s = rec.Build(task->BuildScene()); !s.ok()) return std::cerr << s.ToString() << "\n", 1;
     int ok = 0, planned = 0;
+    size_t steps = 0, idle = 0;  // control steps; those in which the hand moved less than kIdle
     std::string from, refusal;
     for (int i = 0; i < n; ++i) {
       auto setup = task->SampleEpisode(seed + static_cast<uint64_t>(i));
@@ -196,6 +200,10 @@ int main(int argc, char** argv) {
       if (!judged.ok()) return std::cerr << name << ": " << judged.status().ToString() << "\n", 1;
       bool success = judged->accomplished;
       ok += success;
+      steps += rec.readouts().size() - 1;
+      for (size_t r = 1; r < rec.readouts().size(); ++r) {
+        idle += Norm(Sub(rec.readouts()[r].hand, rec.readouts()[r - 1].hand)) < kIdle;
+      }
       if (verbose) {
         if (std::getenv("GENERATION_TABLE_TRACE") != nullptr) {
           for (size_t r = 0; r < rec.readouts().size(); r += 5) {
@@ -213,7 +221,12 @@ int main(int argc, char** argv) {
     }
     total += n;
     total_ok += ok;
-    std::printf("%-26s %-9s %-26s %5d %5d", name.c_str(), fold->c_str(), from.c_str(), ok, n);
+    total_planned += planned;
+    total_steps += steps;
+    total_idle += idle;
+    std::printf("%-26s %-9s %-26s %5d %5d %6.0f %5.2f", name.c_str(), fold->c_str(), from.c_str(), ok, n,
+                planned > 0 ? static_cast<double>(steps) / planned : 0.0,
+                steps > 0 ? static_cast<double>(idle) / static_cast<double>(steps) : 0.0);
     if (planned < n) {
       std::string first = refusal.substr(0, refusal.find('\n'));
       std::printf("  planned %d; first refusal: %s", planned, first.c_str());
@@ -221,6 +234,8 @@ int main(int argc, char** argv) {
     std::printf("\n");
     std::fflush(stdout);
   }
-  std::printf("%-26s %-9s %-26s %5d %5d\n", "total", "", "", total_ok, total);
+  std::printf("%-26s %-9s %-26s %5d %5d %6.0f %5.2f\n", "total", "", "", total_ok, total,
+              total_planned > 0 ? static_cast<double>(total_steps) / total_planned : 0.0,
+              total_steps > 0 ? static_cast<double>(total_idle) / static_cast<double>(total_steps) : 0.0);
   return 0;
 }

@@ -50,6 +50,7 @@
 #include "demogen/core/logging.h"
 #include "demogen/core/paths.h"
 #include "demogen/core/plugin_registry.h"
+#include "demogen/core/tasks/plan_derivation.h"
 #include "demogen/core/text.h"
 #include "demogen/dynamics_labeler.h"
 #include "demogen/plugin_abi.h"
@@ -270,6 +271,8 @@ Status Seal(PluginRegistry& registry, const std::string& tasks_hash, const fs::p
     engine->erase("plugin_paths");
   }
   std::string text = CanonicalToml(keyed) + "\n# tasks " + tasks_hash;
+  // generated demos depend on the plans the engine derives from the few-shot experts
+  if (stage->job == "generate") text += "\n# plan derivation " + std::to_string(tasks::kDerivationRevision);
   for (const auto& kind : {"simulator", "prompt_expander", "video_generator", "dynamics_labeler", "policy_learner"}) {
     const toml::table* section = keyed.get_as<toml::table>(kind);
     if (section == nullptr) continue;

@@ -114,7 +114,8 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
   Expert expert(task);
   std::vector<Sample> run;
   bool success = false;
-  int after = 0;  // steps run since the first success
+  int after = 0;          // steps run since the first success
+  size_t succeeded = 0;   // the run index of the first success
   for (int t = 0; t < task.horizon && after < settings.after_success; ++t) {
     DEMOGEN_ASSIGN_OR_RETURN(int phase, expert.Phase(obs));
     DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert.Act(obs));
@@ -123,6 +124,7 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     DEMOGEN_ASSIGN_OR_RETURN(Readout readout, env.simulator().Read());
     obs = std::move(r.observation);
     if (success) ++after;
+    if (!success && r.success) succeeded = run.size();
     success = success || r.success;
     run.push_back({phase, action[3], aim, std::move(readout)});
   }
@@ -182,6 +184,11 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     size_t begin, end;  // run indices [begin, end)
   };
   std::vector<Segment> segments;
+  // a segment that did not move the manipulated body
+  auto free_move = [&](const Segment& g) {
+    const Readout& first = g.begin == 0 ? start : run[g.begin - 1].readout;
+    return !(body >= 0 && Moved(scene, first, run[g.end - 1].readout, body) > kMovedInStep);
+  };
   for (size_t i = 0; i < run.size(); ++i) {
     bool cut = i == 0 || run[i].phase != run[i - 1].phase || GripSign(run[i].grip) != GripSign(run[i - 1].grip);
     if (cut) segments.push_back({i, i + 1});
@@ -212,7 +219,8 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
       double off = Norm(Sub(d, Scale(chord, along)));
       if (off > worst) worst = off, at = i;
     }
-    if (worst > settings.path_tolerance && static_cast<int>(at + 1 - b) >= settings.min_segment &&
+    const double tolerance = free_move({b, e}) ? settings.free_path_tolerance : settings.path_tolerance;
+    if (worst > tolerance && static_cast<int>(at + 1 - b) >= settings.min_segment &&
         static_cast<int>(e - at - 1) >= settings.min_segment) {
       split(b, at + 1);
       split(at + 1, e);
@@ -222,6 +230,11 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
   };
   for (const Segment& m : merged) split(m.begin, m.end);
   merged = std::move(pieces);
+  // what the expert did once the task was done and the body let go of (a retreat) is not part
+  // of it; a push past the edge of success, into where the body settles, is
+  if (settings.trim_after_success) {
+    while (merged.size() > 1 && merged.back().begin > succeeded && free_move(merged.back())) merged.pop_back();
+  }
 
   MotionPlan plan;
   plan.task = task.info.name;
@@ -291,7 +304,10 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
                    "-" + std::to_string(seg.end) + ")";
     if (NearWall(scene, last_readout, hand_end, settings.obstacle_reach)) step.purpose += ", over the wall";
     plan.steps.push_back(step);
-    if (changes && !contact) plan.steps.push_back(hold());
+    // a free move into another free move changes the fingers on the way; a hold stops the hand
+    // only where the next segment needs them set (it is in contact) or where the plan ends
+    const bool next_free = !last && free_move(merged[k + 1]);
+    if (changes && !contact && !(settings.fingers_on_the_way && next_free)) plan.steps.push_back(hold());
     if (sign != 0) previous_sign = sign;
   }
   plan.rationale = "derived from the scripted expert of '" + task.info.name + "' at the layout of seed " +

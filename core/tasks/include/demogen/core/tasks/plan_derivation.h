@@ -7,9 +7,13 @@
 //   - Segments: maximal runs of control steps in one expert phase, split again where the
 //     gripper command changes sign; runs shorter than `min_segment` steps join the one before.
 //     A sign change of the gripper command becomes a holding step ("grip" / "release") that
-//     lasts as long as the fingers took to settle in the run.
-//   - A segment whose hand path strays more than `path_tolerance` from its straight chord is
-//     cut at the farthest point (Douglas-Peucker), each piece no shorter than `min_segment`.
+//     lasts as long as the fingers took to settle in the run, except between two free moves
+//     (`fingers_on_the_way`): there the next move carries the new command and the hand goes on.
+//   - A segment whose hand path strays more than `path_tolerance` (in contact with the
+//     manipulated body; `free_path_tolerance` for a free move) from its straight chord is cut at
+//     the farthest point (Douglas-Peucker), each piece no shorter than `min_segment`.
+//   - Free moves that begin after the first success (the expert's retreat) are dropped
+//     (`trim_after_success`); a push past the edge of success stays.
 //   - The manipulated body: the jointed body whose points (its sites, its geoms' centres and
 //     those of the jointless bodies under it) moved most over the run; none when nothing moved
 //     more than 1 cm (a reach).
@@ -45,13 +49,20 @@
 
 namespace demogen::core::tasks {
 
+/// The revision of the rules above: raised whenever a change to them changes the plans they
+/// derive. A stage cache keys generated demos by it (the engine's code is not otherwise hashed).
+inline constexpr int kDerivationRevision = 2;
+
 struct DerivationSettings {
   int min_segment = 3;
   double budget_factor = 1.5;
   int budget_slack = 20;
   double obstacle_reach = 0.08;
   int after_success = 20;
-  double path_tolerance = 0.01;
+  double path_tolerance = 0.01;       // Douglas-Peucker tolerance of a segment in contact
+  double free_path_tolerance = 0.01;  // ... of a free move
+  bool trim_after_success = true;     // drop the steps that begin after the first success
+  bool fingers_on_the_way = true;     // no hold for a grip change between two free moves
 };
 
 /// The plan `env`'s task demonstrates at the layout of `seed`, from one noiseless run of its
