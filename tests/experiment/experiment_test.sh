@@ -13,6 +13,12 @@ export OPENBLAS_NUM_THREADS=1
 
 source "$source_dir/tests/experiment/tiny_experiment.sh"
 
+# the engine's data (configs, templates) from a copy, so that step 2 can edit its documentation
+mkdir -p "$work/data"
+cp -r "$source_dir/configs" "$work/data/configs"
+cp -r "$source_dir/sdk/templates" "$work/data/templates"
+export DEMOGEN_DATA_DIR="$work/data"
+
 run() {  # OUT [flags...]
   local out=$1; shift
   "$demogen" experiment "$work/tiny.toml" --out "$out" "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
@@ -83,7 +89,8 @@ assert dom.count("<table>") >= 4 and "Table 3, judged automatically" in dom and 
 print("HTML report in headless Chromium OK:", m.group(0))
 PY
 
-# 2. unchanged: every stage from the cache
+# 2. unchanged but for the task suite's documentation: every stage from the cache
+echo "An edit of the suite's documentation changes no result." >> "$work/data/configs/tasks/README.md"
 run "$work/b"
 "$python" - "$work/b/stages.json" <<'PY'
 import json, sys

@@ -245,12 +245,13 @@ std::string FileHash(const std::string& path) {
   return hashes[path] = in ? Sha256Hex(bytes.str()) : std::string();
 }
 
-// SHA-256 of every file under `dir` (relative names and contents): the task suite
+// SHA-256 of every file under `dir` (relative names and contents) but its documentation (*.md):
+// the task suite as it shapes results
 std::string TreeHash(const fs::path& dir) {
   std::vector<std::string> files;
   std::error_code ec;
   for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) {
-    if (entry.is_regular_file()) files.push_back(entry.path().string());
+    if (entry.is_regular_file() && entry.path().extension() != ".md") files.push_back(entry.path().string());
   }
   std::sort(files.begin(), files.end());
   std::string text;
