@@ -61,7 +61,7 @@ struct DerivationSettings {
   int after_success = 20;
   double path_tolerance = 0.01;       // Douglas-Peucker tolerance of a segment in contact
   double free_path_tolerance = 0.01;  // ... of a free move
-  bool trim_after_success = true;     // drop the steps that begin after the first success
+  bool trim_after_success = true;     // drop the free moves that begin after the first success
   bool fingers_on_the_way = true;     // no hold for a grip change between two free moves
 };
 
