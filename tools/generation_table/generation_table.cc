@@ -32,6 +32,8 @@ namespace {
 
 constexpr double kIdle = 0.0005;  // a control step in which the hand moved less than this (m) was idle
 
+double Ratio(size_t part, size_t whole) { return whole > 0 ? static_cast<double>(part) / static_cast<double>(whole) : 0.0; }
+
 class StderrLogger final : public demogen::Logger {
  public:
   void Log(demogen::LogLevel level, std::string_view message) override {
@@ -136,7 +138,7 @@ int main(int argc, char** argv) {
     auto prompt = expander->Expand(sentence.empty() ? task->info.instruction : sentence);
     if (!prompt.ok() || prompt->task != name) {
       std::string why = prompt.ok() ? "matched '" + prompt->task + "'" : prompt.status().message();
-      std::printf("%-26s %-9s %-26s %5d %5d  not planned: %s\n", name.c_str(), "", "", 0, n, why.c_str());
+      std::printf("%-26s %-9s %-26s %5d %5d %6s %5s  not planned: %s\n", name.c_str(), "", "", 0, n, "-", "-", why.c_str());
       total += n;
       continue;
     }
@@ -225,8 +227,7 @@ int main(int argc, char** argv) {
     total_steps += steps;
     total_idle += idle;
     std::printf("%-26s %-9s %-26s %5d %5d %6.0f %5.2f", name.c_str(), fold->c_str(), from.c_str(), ok, n,
-                planned > 0 ? static_cast<double>(steps) / planned : 0.0,
-                steps > 0 ? static_cast<double>(idle) / static_cast<double>(steps) : 0.0);
+                Ratio(steps, static_cast<size_t>(planned)), Ratio(idle, steps));
     if (planned < n) {
       std::string first = refusal.substr(0, refusal.find('\n'));
       std::printf("  planned %d; first refusal: %s", planned, first.c_str());
@@ -235,7 +236,6 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   std::printf("%-26s %-9s %-26s %5d %5d %6.0f %5.2f\n", "total", "", "", total_ok, total,
-              total_planned > 0 ? static_cast<double>(total_steps) / total_planned : 0.0,
-              total_steps > 0 ? static_cast<double>(total_idle) / static_cast<double>(total_steps) : 0.0);
+              Ratio(total_steps, static_cast<size_t>(total_planned)), Ratio(total_idle, total_steps));
   return 0;
 }

@@ -219,8 +219,7 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
       double off = Norm(Sub(d, Scale(chord, along)));
       if (off > worst) worst = off, at = i;
     }
-    const double tolerance = free_move({b, e}) ? settings.free_path_tolerance : settings.path_tolerance;
-    if (worst > tolerance && static_cast<int>(at + 1 - b) >= settings.min_segment &&
+    if (worst > settings.path_tolerance && static_cast<int>(at + 1 - b) >= settings.min_segment &&
         static_cast<int>(e - at - 1) >= settings.min_segment) {
       split(b, at + 1);
       split(at + 1, e);
@@ -247,7 +246,7 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     for (size_t i = seg.begin; i < seg.end; ++i) grip += run[i].grip;
     grip = std::clamp(grip / static_cast<double>(seg.end - seg.begin), -1.0, 1.0);
     const int sign = GripSign(grip);
-    const bool contact = body >= 0 && Moved(scene, before, last_readout, body) > kMovedInStep;
+    const bool contact = !free_move(seg);
     const bool changes = sign != 0 && sign != previous_sign;
     // the fingers' closing or opening, held for as long as they took to settle in the run: before
     // a segment in contact, after a free move (which runs with the fingers as they were)

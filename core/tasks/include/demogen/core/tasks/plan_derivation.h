@@ -9,9 +9,8 @@
 //     A sign change of the gripper command becomes a holding step ("grip" / "release") that
 //     lasts as long as the fingers took to settle in the run, except between two free moves
 //     (`fingers_on_the_way`): there the next move carries the new command and the hand goes on.
-//   - A segment whose hand path strays more than `path_tolerance` (in contact with the
-//     manipulated body; `free_path_tolerance` for a free move) from its straight chord is cut at
-//     the farthest point (Douglas-Peucker), each piece no shorter than `min_segment`.
+//   - A segment whose hand path strays more than `path_tolerance` from its straight chord is
+//     cut at the farthest point (Douglas-Peucker), each piece no shorter than `min_segment`.
 //   - Free moves that begin after the first success (the expert's retreat) are dropped
 //     (`trim_after_success`); a push past the edge of success stays.
 //   - The manipulated body: the jointed body whose points (its sites, its geoms' centres and
@@ -59,8 +58,7 @@ struct DerivationSettings {
   int budget_slack = 20;
   double obstacle_reach = 0.08;
   int after_success = 20;
-  double path_tolerance = 0.01;       // Douglas-Peucker tolerance of a segment in contact
-  double free_path_tolerance = 0.01;  // ... of a free move
+  double path_tolerance = 0.01;       // Douglas-Peucker tolerance
   bool trim_after_success = true;     // drop the free moves that begin after the first success
   bool fingers_on_the_way = true;     // no hold for a grip change between two free moves
 };
