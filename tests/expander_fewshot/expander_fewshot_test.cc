@@ -245,6 +245,107 @@ TEST_F(FewShotTest, ExamplesThatDisagreeOnWhatToEmphasiseAreRefused) {
   EXPECT_THAT(refused.status().message(), HasSubstr("has no \"=>\""));
 }
 
+// A scene of made-up names: a marker site, optionally a slab standing between the hand's start
+// and the marker (names chosen so that no rule could read them).
+Scene MarkerScene(bool slab, const std::string& slab_name = "partition", double slab_x = 0) {
+  Scene scene;
+  scene.name = "marker-scene";
+  Site marker;
+  marker.name = "beacon";
+  marker.pos = {0, 0.85, 0.1};
+  scene.sites.push_back(marker);
+  if (slab) {
+    Body b;
+    b.name = slab_name;
+    b.pose.pos = {slab_x, 0.72, 0.06};
+    Geom g;
+    g.name = slab_name + "_geom";
+    g.size = {0.12, 0.01, 0.06};
+    b.geoms.push_back(g);
+    scene.bodies.push_back(b);
+  }
+  return scene;
+}
+
+PlanStep MoveTo(const std::string& entity, Vec3 offset) {
+  PlanStep s;
+  s.primitive = "move";
+  s.entity = entity;
+  s.offset = offset;
+  s.gripper = 0;
+  s.purpose = "waypoint";
+  return s;
+}
+
+TEST(StandingSlabsTest, AreFoundFromTheScenesStructureNotFromNames) {
+  Scene scene = MarkerScene(true, "anything");
+  EXPECT_EQ(StandingSlabs(scene, WorldPoses(scene)).size(), 1u);
+  // a slab that carries a moving part (a hinged flap) is part of a mechanism, not an obstacle
+  Body flap;
+  flap.name = "flap";
+  flap.parent = "anything";
+  flap.joints.push_back(Joint{});
+  flap.joints.back().type = JointType::kHinge;
+  Scene hinged = scene;
+  hinged.bodies.push_back(flap);
+  EXPECT_TRUE(StandingSlabs(hinged, WorldPoses(hinged)).empty());
+  // a thick block, and a body of several boxes, are not slabs; nor is one lying under the table top
+  Scene thick = scene;
+  thick.bodies[0].geoms[0].size = {0.12, 0.05, 0.06};
+  EXPECT_TRUE(StandingSlabs(thick, WorldPoses(thick)).empty());
+  Scene two = scene;
+  two.bodies[0].geoms.push_back(two.bodies[0].geoms[0]);
+  EXPECT_TRUE(StandingSlabs(two, WorldPoses(two)).empty());
+  Scene sunk = scene;
+  sunk.bodies[0].pose.pos[2] = -0.07;
+  EXPECT_TRUE(StandingSlabs(sunk, WorldPoses(sunk)).empty());
+}
+
+TEST_F(FewShotTest, ADetourIsDroppedWhereTheStraightPathIsClearAndKeptWhereASlabIsInTheWay) {
+  // the example climbs over a slab between the hand and the marker, then comes down on it
+  PlanningKnowledge k;
+  k.tasks = {{"find-beacon", "beacon", "reach the beacon"}};
+  PlanExample ex;
+  ex.task = k.tasks[0];
+  ex.scene = MarkerScene(true);
+  ex.plan.steps = {MoveTo("beacon", {0, -0.25, 0.2}), MoveTo("beacon", {0, 0, 0.2}), MoveTo("beacon", {0, 0, 0})};
+  k.examples = {ex};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto p = expander_->Expand("reach the beacon");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+
+  auto kept = expander_->Plan(*p, MarkerScene(true, "screen"));  // the same slab, another name
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  EXPECT_EQ(kept->steps.size(), 3u) << kept->rationale;
+
+  auto clear = expander_->Plan(*p, MarkerScene(false));
+  ASSERT_TRUE(clear.ok()) << clear.status().ToString();
+  ASSERT_EQ(clear->steps.size(), 1u) << clear->rationale;
+  EXPECT_EQ(clear->steps[0].offset, (Vec3{0, 0, 0}));
+  EXPECT_THAT(clear->rationale, HasSubstr("dropped 2 waypoint(s)"));
+
+  auto aside = expander_->Plan(*p, MarkerScene(true, "partition", 0.4));  // a slab, not in the way
+  ASSERT_TRUE(aside.ok()) << aside.status().ToString();
+  EXPECT_EQ(aside->steps.size(), 1u) << aside->rationale;
+
+  // waypoints along the straight path (a move cut in pieces) are no detour, slab or not
+  ex.plan.steps = {MoveTo("beacon", {0, -0.15, 0.06}), MoveTo("beacon", {0, -0.1, 0.04}), MoveTo("beacon", {0, 0, 0})};
+  k.examples = {ex};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto straight = expander_->Plan(*p, MarkerScene(false));
+  ASSERT_TRUE(straight.ok()) << straight.status().ToString();
+  EXPECT_EQ(straight->steps.size(), 3u) << straight->rationale;
+
+  // an example whose straight path was clear has no detour: its waypoints stay everywhere
+  ex.plan.steps = {MoveTo("beacon", {0, -0.25, 0.2}), MoveTo("beacon", {0, 0, 0.2}), MoveTo("beacon", {0, 0, 0})};
+  ex.scene = MarkerScene(false);
+  k.examples = {ex};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto plain = expander_->Plan(*p, MarkerScene(false));
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  EXPECT_EQ(plain->steps.size(), 3u) << plain->rationale;
+}
+
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {
   auto p = expander_->Plan(ExpandedPrompt{}, Scene{});
   EXPECT_EQ(p.status().code(), StatusCode::kFailedPrecondition);

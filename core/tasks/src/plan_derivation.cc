@@ -78,25 +78,6 @@ Vec3 EntityAt(const Scene& scene, const Readout& r, const std::string& entity) {
 
 bool FreeBody(const Body& b) { return b.joints.size() == 1 && b.joints[0].type == JointType::kFree; }
 
-// is `p` within `reach` of a box geom the scene names "wall" (or of a body so named)?
-bool NearWall(const Scene& scene, const Readout& r, const Vec3& p, double reach) {
-  for (size_t i = 0; i < scene.bodies.size(); ++i) {
-    const Body& b = scene.bodies[i];
-    for (const Geom& g : b.geoms) {
-      if (!g.collide || g.type != GeomType::kBox || (b.name != "wall" && g.name != "wall")) continue;
-      Pose gp = Compose(r.bodies[i], g.pose);
-      Vec3 local = Rotate(Conjugate(gp.quat), Sub(p, gp.pos));
-      double d2 = 0;
-      for (size_t k = 0; k < 3; ++k) {
-        double out = std::max(0.0, std::abs(local[k]) - g.size[k]);
-        d2 += out * out;
-      }
-      if (std::sqrt(d2) < reach) return true;
-    }
-  }
-  return false;
-}
-
 std::string Fmt(double v) {
   std::ostringstream s;
   s.precision(3);
@@ -301,7 +282,6 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     step.purpose = step.primitive + (contact ? " " + scene.bodies[static_cast<size_t>(body)].name : "") +
                    " (expert phase " + std::to_string(run[seg.begin].phase) + ", steps " + std::to_string(seg.begin + 1) +
                    "-" + std::to_string(seg.end) + ")";
-    if (NearWall(scene, last_readout, hand_end, settings.obstacle_reach)) step.purpose += ", over the wall";
     plan.steps.push_back(step);
     // a free move into another free move changes the fingers on the way; a hold stops the hand
     // only where the next segment needs them set (it is in contact) or where the plan ends

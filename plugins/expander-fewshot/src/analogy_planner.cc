@@ -15,8 +15,7 @@ namespace {
 constexpr double kParallel = 0.9;   // |cos| above which two motion directions count as the same axis
 constexpr double kOtherAxisPenalty = 4;  // an example moving its object along another axis approaches it otherwise
 constexpr int kSegmentSamples = 50;  // points checked along a straight hand path
-constexpr const char* kWall = "wall";
-constexpr int kWaypointSteps = 150;  // control steps allowed to reach an added waypoint  // the body or geom a scene names its obstacle wall
+constexpr int kWaypointSteps = 150;  // control steps allowed to reach an added waypoint
 
 std::string Format(const Vec3& v) {
   std::ostringstream s;
@@ -87,30 +86,8 @@ class SceneView {
   const Pose& BodyPose(int body) const { return world_[static_cast<size_t>(body)]; }
   const Scene& scene() const { return *scene_; }
 
-  /// World boxes of the obstacle wall: the box geoms of a body named "wall" and box geoms so named.
-  std::vector<std::pair<Vec3, Vec3>> Walls() const {
-    std::vector<std::pair<Vec3, Vec3>> boxes;
-    for (size_t i = 0; i < scene_->bodies.size(); ++i) {
-      const Body& b = scene_->bodies[i];
-      bool wall_body = b.name == kWall;
-      for (const Geom& g : b.geoms) {
-        if (!g.collide || g.type != GeomType::kBox) continue;
-        if (!wall_body && g.name != kWall) continue;
-        Pose gp = Compose(world_[i], g.pose);
-        Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
-        for (int corner = 0; corner < 8; ++corner) {
-          Vec3 local{(corner & 1 ? 1 : -1) * g.size[0], (corner & 2 ? 1 : -1) * g.size[1], (corner & 4 ? 1 : -1) * g.size[2]};
-          Vec3 w = Transform(gp, local);
-          for (size_t k = 0; k < 3; ++k) {
-            lo[k] = std::min(lo[k], w[k]);
-            hi[k] = std::max(hi[k], w[k]);
-          }
-        }
-        boxes.emplace_back(lo, hi);
-      }
-    }
-    return boxes;
-  }
+  /// The scene's free-standing slabs (demogen/kinematics.h): what a hand goes over or around.
+  std::vector<WorldBox> Slabs() const { return StandingSlabs(*scene_, world_); }
 
  private:
   const Scene* scene_;
@@ -225,7 +202,7 @@ bool IsContact(const PlanStep& s) { return s.primitive == "push" || s.primitive 
 /// Adds clearance waypoints where a straight hand path would cross a wall of the new scene.
 std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const SceneView& v, const PlannerSettings& s,
                                  std::vector<std::string>* notes) {
-  auto walls = v.Walls();
+  auto walls = v.Slabs();
   if (walls.empty()) return steps;
   const Gripper& g = v.scene().gripper;
   double below = g.tip_offset + g.pad_half[2];            // the fingers reach this far below the hand
@@ -302,6 +279,65 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
   return out;
 }
 
+/// How far a hand path keeps from a slab, per axis: the fingers beside the hand when open and
+/// below it, plus the margin.
+Vec3 HandClearance(const Gripper& g, double margin) {
+  return {g.pad_half[0] + margin, g.finger_open + g.pad_half[1] + margin, g.tip_offset + g.pad_half[2] + margin};
+}
+
+/// Where a step sends the hand in scene `v`, having been at `from` (a hold stays there).
+Vec3 TargetOf(const PlanStep& step, const SceneView& v, const Vec3& from) {
+  const PlanPrimitive* p = FindPlanPrimitive(step.primitive);
+  if (p != nullptr && p->motion == PlanMotion::kHold) return from;
+  return Add(v.Position(step.entity), step.offset);
+}
+
+/// A detour of a plan: steps [first, last) are waypoints on the way to step `last`.
+struct Detour {
+  size_t first = 0;
+  size_t last = 0;
+};
+
+/// Distance from `p` to the segment a-b.
+double DistanceToSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = Sub(b, a);
+  const double len2 = Dot(ab, ab);
+  const double t = len2 > 0 ? std::clamp(Dot(Sub(p, a), ab) / len2, 0.0, 1.0) : 0.0;
+  return Norm(Sub(p, Add(a, Scale(ab, t))));
+}
+
+/// The detours of a plan in its scene: runs of moving steps (all free or all in contact; a hold
+/// ends a run) whose straight path, from where the run starts to where it ends, meets a slab
+/// of the scene (within `clearance` per axis), and whose waypoints leave that straight path by
+/// more than `margin`. Geometry only: no step's name or purpose is read.
+std::vector<Detour> DetoursOf(const std::vector<PlanStep>& steps, const SceneView& v, const Vec3& clearance, double margin) {
+  const std::vector<WorldBox> slabs = v.Slabs();
+  std::vector<Detour> detours;
+  if (slabs.empty()) return detours;
+  std::vector<Vec3> at(steps.size() + 1);  // at[i]: where the hand is before step i
+  at[0] = v.scene().gripper.init_pos;
+  for (size_t i = 0; i < steps.size(); ++i) at[i + 1] = TargetOf(steps[i], v, at[i]);
+  auto holds = [&](size_t i) {
+    const PlanPrimitive* p = FindPlanPrimitive(steps[i].primitive);
+    return p != nullptr && p->motion == PlanMotion::kHold;
+  };
+  for (size_t i = 0; i < steps.size();) {
+    if (holds(i)) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j + 1 < steps.size() && !holds(j + 1) && IsContact(steps[j + 1]) == IsContact(steps[i])) ++j;
+    // the waypoints leave the straight path further than the clearance kept from a slab
+    double off = 0;
+    for (size_t k = i + 1; k <= j; ++k) off = std::max(off, DistanceToSegment(at[k], at[i], at[j + 1]));
+    auto around = [&](const WorldBox& b) { return off > margin && PathMeets(at[i], at[j + 1], b, clearance); };
+    if (j > i && std::any_of(slabs.begin(), slabs.end(), around)) detours.push_back({i, j});
+    i = j + 1;
+  }
+  return detours;
+}
+
 Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv, const Lexicon& lex,
                 const PlannerSettings& settings) {
   Candidate c;
@@ -328,18 +364,29 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
 
   // entities keep their names: the new scene must have each entity the example's plan uses
   SceneView ev(ex.scene);
-  bool ex_wall = !ev.Walls().empty(), new_wall = !nv.Walls().empty();
-  auto dropped = [&](const PlanStep& s) { return ex_wall && !new_wall && s.purpose.find("wall") != std::string::npos; };
-  for (const PlanStep& s : ex.plan.steps) {
-    if (!s.entity.empty() && !dropped(s) && !nv.Has(s.entity)) return refuse("the scene has no '" + s.entity + "'");
+  const bool ex_slab = !ev.Slabs().empty(), new_slab = !nv.Slabs().empty();
+  const Vec3 clearance = HandClearance(nv.scene().gripper, settings.wall_margin);
+  const std::vector<Detour> detours = DetoursOf(ex.plan.steps, ev, clearance, settings.wall_margin);
+  std::vector<bool> waypoint(ex.plan.steps.size(), false);  // on a detour of the example
+  for (const Detour& d : detours) std::fill(waypoint.begin() + static_cast<long>(d.first), waypoint.begin() + static_cast<long>(d.last), true);
+  // a detour's waypoint may be relative to the obstacle itself, which this scene may lack: such a
+  // detour can only be dropped (below, where the straight path is clear)
+  auto unplaceable = [&](size_t i) {
+    const PlanStep& s = ex.plan.steps[i];
+    return waypoint[i] && !s.entity.empty() && !nv.Has(s.entity);
+  };
+  for (size_t i = 0; i < ex.plan.steps.size(); ++i) {
+    const PlanStep& s = ex.plan.steps[i];
+    if (!s.entity.empty() && !unplaceable(i) && !nv.Has(s.entity)) return refuse("the scene has no '" + s.entity + "'");
   }
 
   // the plan's first entity that moves the given way, if any: its free object (for goal-direction
   // frames) and its articulated part (steps relative to a fixed point, the goal marker, are
   // carried in that articulation's frame at the point)
   auto first_entity = [&](Articulation::Kind kind) {
-    for (const PlanStep& s : ex.plan.steps) {
-      if (!s.entity.empty() && !dropped(s) && ev.ArticulationOf(s.entity).kind == kind) return s.entity;
+    for (size_t i = 0; i < ex.plan.steps.size(); ++i) {
+      const PlanStep& s = ex.plan.steps[i];
+      if (!s.entity.empty() && !unplaceable(i) && ev.ArticulationOf(s.entity).kind == kind) return s.entity;
     }
     return std::string();
   };
@@ -347,8 +394,9 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
   const std::string joint_entity = first_entity(Articulation::Kind::kJoint);
 
   // another axis of motion costs (a button pressed from the front is not one pressed from above)
-  for (const PlanStep& s : ex.plan.steps) {
-    if (s.entity.empty() || dropped(s) || ev.ArticulationOf(s.entity).kind != Articulation::Kind::kJoint) continue;
+  for (size_t i = 0; i < ex.plan.steps.size(); ++i) {
+    const PlanStep& s = ex.plan.steps[i];
+    if (s.entity.empty() || unplaceable(i) || ev.ArticulationOf(s.entity).kind != Articulation::Kind::kJoint) continue;
     Vec3 a = ev.MotionDirection(s.entity), b = nv.MotionDirection(s.entity);
     if (std::abs(Dot(a, b)) <= kParallel) {
       c.score -= kOtherAxisPenalty;
@@ -358,13 +406,14 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
   }
 
   // offsets in the frame of each entity's articulation
-  std::vector<PlanStep> steps;
-  for (const PlanStep& s : ex.plan.steps) {
-    if (dropped(s)) {
-      c.notes.push_back("dropped '" + s.purpose + "' (" + s.primitive + "): this scene has no wall");
+  std::vector<PlanStep> adapted;
+  for (size_t i = 0; i < ex.plan.steps.size(); ++i) {
+    const PlanStep& s = ex.plan.steps[i];
+    PlanStep n = s;
+    if (unplaceable(i)) {
+      adapted.push_back(n);  // dropped below, its detour being unplaceable here
       continue;
     }
-    PlanStep n = s;
     if (!s.entity.empty()) {
       FrameMap f;
       Articulation a = ev.ArticulationOf(s.entity);
@@ -385,7 +434,7 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
         Vec3 local = from.ToLocal(s.offset);
         if (antonym) (to.hinge ? local[1] : local[2]) = -(to.hinge ? local[1] : local[2]);
         n.offset = to.ToWorld(local);
-        steps.push_back(n);
+        adapted.push_back(n);
         continue;
       } else if (!object.empty()) {
         f.from = GoalFrame(ev, object);
@@ -393,9 +442,34 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
       }
       n.offset = f.Apply(s.offset);
     }
-    steps.push_back(n);
+    adapted.push_back(n);
   }
-  if (new_wall && !ex_wall) steps = ClearWalls(steps, nv, settings, &c.notes);
+
+  // a detour of the example whose straight path meets no slab here is dropped: the hand goes
+  // straight to where the detour led
+  std::vector<PlanStep> steps;
+  Vec3 at = nv.scene().gripper.init_pos;
+  for (size_t i = 0; i < adapted.size();) {
+    auto d = std::find_if(detours.begin(), detours.end(), [&](const Detour& x) { return x.first == i; });
+    if (d != detours.end()) {
+      const Vec3 end = TargetOf(adapted[d->last], nv, at);
+      const std::vector<WorldBox> slabs = nv.Slabs();
+      const bool blocked = std::any_of(slabs.begin(), slabs.end(), [&](const WorldBox& b) { return PathMeets(at, end, b, clearance); });
+      if (!blocked) {
+        c.notes.push_back("dropped " + std::to_string(d->last - d->first) + " waypoint(s) before '" + adapted[d->last].purpose +
+                          "': the example went around an obstacle, the straight path is clear here");
+        i = d->last;
+        continue;
+      }
+      for (size_t k = d->first; k < d->last; ++k) {
+        if (unplaceable(k)) return refuse("the scene has no '" + adapted[k].entity + "' for a waypoint around an obstacle in the way");
+      }
+    }
+    at = TargetOf(adapted[i], nv, at);
+    steps.push_back(adapted[i]);
+    ++i;
+  }
+  if (new_slab && !ex_slab) steps = ClearWalls(steps, nv, settings, &c.notes);
   c.plan.steps = std::move(steps);
   return c;
 }

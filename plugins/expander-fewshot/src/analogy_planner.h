@@ -5,15 +5,17 @@
 // a task's expert or success predicate, and for a zero-shot task no example of that task
 // exists to copy. It picks the examples about the same object, scores them by action and
 // context, and adapts the best applicable one:
-//   - entities: the same name, or for an antonym action the name with the action swapped
-//     ("handleOpenStart" -> "handleCloseStart"); an example whose entities the scene lacks
-//     does not apply.
+//   - entities: the same name (never renamed); an example whose entities the scene lacks does
+//     not apply.
 //   - offsets: re-expressed in the frame of the entity's articulation (an articulated body
 //     turns with its joint), or for a free object in the frame of its goal direction; an
 //     antonym action mirrors them along the articulation's direction of motion.
-//   - context: steps whose purpose is the wall are dropped when the scene has no wall;
-//     clearance waypoints over the wall (free moves) or around it (moves in contact) are
-//     added when the scene has a wall the example had not.
+//   - obstacles, from geometry alone (no name or purpose is read): a run of the example's
+//     moves (all free or all in contact) whose straight path meets one of its scene's
+//     free-standing slabs (demogen/kinematics.h StandingSlabs) is a detour; where the straight
+//     path from where the run starts to where it ends meets no slab of the new scene, the
+//     detour's waypoints are dropped. Clearance waypoints over a slab (free moves) or around
+//     it (moves in contact) are added when the new scene has slabs and the example's had none.
 //   - validation: every target at plan time must lie inside the hand's reach.
 // When no rule covers a difference the planner says so instead of guessing.
 #pragma once

@@ -5,6 +5,7 @@
 // which direction an articulation moves a point.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -126,6 +127,84 @@ inline int FindSite(const Scene& scene, const std::string& name) {
     if (scene.sites[i].name == name) return static_cast<int>(i);
   }
   return -1;
+}
+
+/// An axis-aligned box in world coordinates.
+struct WorldBox {
+  Vec3 lo{0, 0, 0};
+  Vec3 hi{0, 0, 0};
+};
+
+/// The axis-aligned world box around box geom `g` of a body at world pose `body`.
+inline WorldBox BoundingBox(const Pose& body, const Geom& g) {
+  const Pose gp = Compose(body, g.pose);
+  WorldBox box{{1e9, 1e9, 1e9}, {-1e9, -1e9, -1e9}};
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 local{(corner & 1 ? 1 : -1) * g.size[0], (corner & 2 ? 1 : -1) * g.size[1], (corner & 4 ? 1 : -1) * g.size[2]};
+    const Vec3 w = Transform(gp, local);
+    for (size_t k = 0; k < 3; ++k) {
+      box.lo[k] = std::min(box.lo[k], w[k]);
+      box.hi[k] = std::max(box.hi[k], w[k]);
+    }
+  }
+  return box;
+}
+
+/// The free-standing slabs of a scene whose bodies are at world poses `world` (WorldPoses or a
+/// readout's): bodies with exactly one collidable geom, a box thinner than 3 cm across a
+/// horizontal axis with its top above the table (z = 0), that neither move nor hold or hang
+/// from anything that moves (no joint on the body, its ancestors or its descendants). Found from
+/// the scene's structure, never from names: obstacles a hand goes over or around.
+inline std::vector<WorldBox> StandingSlabs(const Scene& scene, const std::vector<Pose>& world) {
+  const auto parent_of = [&](size_t i) {
+    for (size_t k = 0; k < scene.bodies.size(); ++k) {
+      if (k != i && scene.bodies[k].name == scene.bodies[i].parent) return static_cast<int>(k);
+    }
+    return -1;
+  };
+  // moves[i]: body i or one of its ancestors has a joint
+  std::vector<bool> moves(scene.bodies.size(), false);
+  for (size_t i = 0; i < scene.bodies.size(); ++i) {
+    for (int b = static_cast<int>(i); b >= 0 && !moves[i]; b = parent_of(static_cast<size_t>(b))) {
+      moves[i] = !scene.bodies[static_cast<size_t>(b)].joints.empty();
+    }
+  }
+  std::vector<WorldBox> slabs;
+  for (size_t i = 0; i < scene.bodies.size() && i < world.size(); ++i) {
+    if (moves[i]) continue;
+    bool holds_moving = false;  // a descendant that moves
+    for (size_t d = 0; d < scene.bodies.size() && !holds_moving; ++d) {
+      for (int b = parent_of(d); b >= 0 && !holds_moving; b = parent_of(static_cast<size_t>(b))) {
+        holds_moving = static_cast<size_t>(b) == i && moves[d];
+      }
+    }
+    if (holds_moving) continue;
+    const Geom* only = nullptr;
+    int colliding = 0;
+    for (const Geom& g : scene.bodies[i].geoms) {
+      if (!g.collide) continue;
+      ++colliding;
+      only = &g;
+    }
+    if (colliding != 1 || only->type != GeomType::kBox) continue;
+    const WorldBox box = BoundingBox(world[i], *only);
+    const double thin = std::min(box.hi[0] - box.lo[0], box.hi[1] - box.lo[1]);
+    if (thin < 0.03 && box.hi[2] > 0.01) slabs.push_back(box);
+  }
+  return slabs;
+}
+
+/// Does the straight path from `a` to `b` come within `grow` (per axis) of `box`? Sampled every
+/// 2 mm along the path.
+inline bool PathMeets(const Vec3& a, const Vec3& b, const WorldBox& box, const Vec3& grow) {
+  const int samples = std::max(1, static_cast<int>(std::ceil(Norm(Sub(b, a)) / 0.002)));
+  for (int s = 0; s <= samples; ++s) {
+    const Vec3 q = Add(a, Scale(Sub(b, a), static_cast<double>(s) / samples));
+    bool inside = true;
+    for (size_t k = 0; k < 3 && inside; ++k) inside = q[k] > box.lo[k] - grow[k] && q[k] < box.hi[k] + grow[k];
+    if (inside) return true;
+  }
+  return false;
 }
 
 }  // namespace v1

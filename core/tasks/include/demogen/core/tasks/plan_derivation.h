@@ -31,8 +31,8 @@
 //     phase's; tolerance: as above for an aim, else the distance the hand travelled in the
 //     segment's last two steps within [0.01, 0.03], and 0.01 for the last step; max_steps: what
 //     the expert took, times `budget_factor`, plus `budget_slack`.
-//   - A step whose target lies within `obstacle_reach` of a box the scene calls "wall" says so
-//     in its purpose (the planner's rule for scenes without one reads it).
+//   - Nothing marks a step as going around an obstacle: a planner finds detours from the
+//     scene's geometry (expander-fewshot: a run of moves whose straight path meets a slab).
 // The run goes on for `after_success` steps past the first step the task's success predicate
 // holds (where the expert settles, not the edge of success). Targets are clipped to the
 // gripper's mocap box, 5 cm inside it across the table (x, y), where other layouts move the
@@ -50,13 +50,12 @@ namespace demogen::core::tasks {
 
 /// The revision of the rules above: raised whenever a change to them changes the plans they
 /// derive. A stage cache keys generated demos by it (the engine's code is not otherwise hashed).
-inline constexpr int kDerivationRevision = 2;
+inline constexpr int kDerivationRevision = 3;
 
 struct DerivationSettings {
   int min_segment = 3;
   double budget_factor = 1.5;
   int budget_slack = 20;
-  double obstacle_reach = 0.08;
   int after_success = 20;
   double path_tolerance = 0.01;       // Douglas-Peucker tolerance
   bool trim_after_success = true;     // drop the free moves that begin after the first success
