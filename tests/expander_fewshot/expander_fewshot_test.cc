@@ -346,6 +346,31 @@ TEST_F(FewShotTest, ADetourIsDroppedWhereTheStraightPathIsClearAndKeptWhereASlab
   EXPECT_EQ(plain->steps.size(), 3u) << plain->rationale;
 }
 
+TEST_F(FewShotTest, AnApproachBeyondReachIsPulledIntoItAndTheTargetItselfIsNot) {
+  PlanningKnowledge k;
+  k.tasks = {{"find-beacon", "beacon", "reach the beacon"}};
+  PlanExample ex;
+  ex.task = k.tasks[0];
+  ex.scene = MarkerScene(false);
+  ex.plan.steps = {MoveTo("beacon", {0, -0.3, 0}), MoveTo("beacon", {0, 0, 0})};
+  k.examples = {ex};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto p = expander_->Expand("reach the beacon");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  Scene near = MarkerScene(false);
+  near.sites[0].pos = {0, 0.5, 0.1};  // the approach, 30 cm in front, would be at y = 0.2
+  auto plan = expander_->Plan(*p, near);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  ASSERT_EQ(plan->steps.size(), 2u);
+  EXPECT_NEAR(plan->steps[0].offset[1], near.gripper.mocap_low[1] - 0.5, 1e-9);  // on the edge of the reach
+  EXPECT_EQ(plan->steps[1].offset, (Vec3{0, 0, 0}));
+  EXPECT_THAT(plan->rationale, HasSubstr("pulled the approach"));
+  near.sites[0].pos = {0, 0.3, 0.1};  // the beacon itself out of reach: refused, not moved
+  auto refused = expander_->Plan(*p, near);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().message(), HasSubstr("unreachable plan: step 1"));
+}
+
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {
   auto p = expander_->Plan(ExpandedPrompt{}, Scene{});
   EXPECT_EQ(p.status().code(), StatusCode::kFailedPrecondition);

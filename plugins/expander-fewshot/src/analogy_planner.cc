@@ -474,6 +474,26 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
   return c;
 }
 
+/// A free move on the way to another step (an approach: "move" or "descend", not the plan's
+/// last step) whose target lies beyond the hand's reach is pulled onto the edge of the reach
+/// along each axis it exceeds: the hand lines up from as far as it can. Targets of contact
+/// steps, of presses and of the last step are where the task happens and are never moved.
+void PullApproachesIntoReach(MotionPlan* plan, const SceneView& v, std::vector<std::string>* notes) {
+  const Gripper& g = v.scene().gripper;
+  for (size_t i = 0; i + 1 < plan->steps.size(); ++i) {
+    PlanStep& step = plan->steps[i];
+    if (step.primitive != "move" && step.primitive != "descend") continue;
+    if (!IsFinite(step.offset)) continue;
+    const Vec3 at = v.Position(step.entity);
+    const Vec3 t = Add(at, step.offset);
+    Vec3 pulled = t;
+    for (size_t k = 0; k < 3; ++k) pulled[k] = std::clamp(t[k], g.mocap_low[k], g.mocap_high[k]);
+    if (pulled == t) continue;
+    step.offset = Sub(pulled, at);
+    notes->push_back("pulled the approach '" + step.purpose + "' from " + Format(t) + " into the hand's reach at " + Format(pulled));
+  }
+}
+
 /// Every step's target must be finite and within the hand's reach at plan time.
 Status CheckReachable(const MotionPlan& plan, const SceneView& v, const PlannerSettings& s) {
   const Gripper& g = v.scene().gripper;
@@ -543,10 +563,12 @@ Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& sc
                                 "\n  examples: " + known);
   }
   MotionPlan plan = best->plan;
+  std::vector<std::string> notes = best->notes;
+  PullApproachesIntoReach(&plan, nv, &notes);
   plan.task = prompt.task.empty() ? prompt.instruction : prompt.task;
   std::string rationale = "adapted from few-shot example '" + best->example->task.name + "' (\"" +
                           best->example->task.instruction + "\", score " + std::to_string(best->score).substr(0, 4) + ")";
-  for (const std::string& n : best->notes) rationale += "; " + n;
+  for (const std::string& n : notes) rationale += "; " + n;
   plan.rationale = rationale;
   DEMOGEN_RETURN_IF_ERROR(CheckReachable(plan, nv, settings));
   return plan;
