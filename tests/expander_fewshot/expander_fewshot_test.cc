@@ -81,6 +81,14 @@ class FewShotTest : public ::testing::Test {
     ASSERT_TRUE(expander_->Learn(*k).ok());
   }
 
+  // learns one made-up task, "reach the beacon", whose example is `steps` in `scene`
+  void LearnBeacon(const Scene& scene, std::vector<PlanStep> steps) {
+    PlanningKnowledge k;
+    k.tasks = {{"find-beacon", "beacon", "reach the beacon"}};
+    k.examples = {PlanExample{k.tasks[0], scene, MotionPlan{"find-beacon", std::move(steps), ""}}};
+    ASSERT_TRUE(expander_->Learn(k).ok());
+  }
+
   Scene SceneOf(const std::string& task, uint64_t seed) {
     const auto* t = *suite_->Find(task);
     return ApplyLayout(t->BuildScene(), *t->SampleLayout(seed));
@@ -303,14 +311,9 @@ TEST(StandingSlabsTest, AreFoundFromTheScenesStructureNotFromNames) {
 
 TEST_F(FewShotTest, ADetourIsDroppedWhereTheStraightPathIsClearAndKeptWhereASlabIsInTheWay) {
   // the example climbs over a slab between the hand and the marker, then comes down on it
-  PlanningKnowledge k;
-  k.tasks = {{"find-beacon", "beacon", "reach the beacon"}};
-  PlanExample ex;
-  ex.task = k.tasks[0];
-  ex.scene = MarkerScene(true);
-  ex.plan.steps = {MoveTo("beacon", {0, -0.25, 0.2}), MoveTo("beacon", {0, 0, 0.2}), MoveTo("beacon", {0, 0, 0})};
-  k.examples = {ex};
-  ASSERT_TRUE(expander_->Learn(k).ok());
+  const std::vector<PlanStep> over = {MoveTo("beacon", {0, -0.25, 0.2}), MoveTo("beacon", {0, 0, 0.2}),
+                                      MoveTo("beacon", {0, 0, 0})};
+  LearnBeacon(MarkerScene(true), over);
   auto p = expander_->Expand("reach the beacon");
   ASSERT_TRUE(p.ok()) << p.status().ToString();
 
@@ -329,32 +332,20 @@ TEST_F(FewShotTest, ADetourIsDroppedWhereTheStraightPathIsClearAndKeptWhereASlab
   EXPECT_EQ(aside->steps.size(), 1u) << aside->rationale;
 
   // waypoints along the straight path (a move cut in pieces) are no detour, slab or not
-  ex.plan.steps = {MoveTo("beacon", {0, -0.15, 0.06}), MoveTo("beacon", {0, -0.1, 0.04}), MoveTo("beacon", {0, 0, 0})};
-  k.examples = {ex};
-  ASSERT_TRUE(expander_->Learn(k).ok());
+  LearnBeacon(MarkerScene(true), {MoveTo("beacon", {0, -0.15, 0.06}), MoveTo("beacon", {0, -0.1, 0.04}), MoveTo("beacon", {0, 0, 0})});
   auto straight = expander_->Plan(*p, MarkerScene(false));
   ASSERT_TRUE(straight.ok()) << straight.status().ToString();
   EXPECT_EQ(straight->steps.size(), 3u) << straight->rationale;
 
   // an example whose straight path was clear has no detour: its waypoints stay everywhere
-  ex.plan.steps = {MoveTo("beacon", {0, -0.25, 0.2}), MoveTo("beacon", {0, 0, 0.2}), MoveTo("beacon", {0, 0, 0})};
-  ex.scene = MarkerScene(false);
-  k.examples = {ex};
-  ASSERT_TRUE(expander_->Learn(k).ok());
+  LearnBeacon(MarkerScene(false), over);
   auto plain = expander_->Plan(*p, MarkerScene(false));
   ASSERT_TRUE(plain.ok()) << plain.status().ToString();
   EXPECT_EQ(plain->steps.size(), 3u) << plain->rationale;
 }
 
 TEST_F(FewShotTest, AnApproachBeyondReachIsPulledIntoItAndTheTargetItselfIsNot) {
-  PlanningKnowledge k;
-  k.tasks = {{"find-beacon", "beacon", "reach the beacon"}};
-  PlanExample ex;
-  ex.task = k.tasks[0];
-  ex.scene = MarkerScene(false);
-  ex.plan.steps = {MoveTo("beacon", {0, -0.3, 0}), MoveTo("beacon", {0, 0, 0})};
-  k.examples = {ex};
-  ASSERT_TRUE(expander_->Learn(k).ok());
+  LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.3, 0}), MoveTo("beacon", {0, 0, 0})});
   auto p = expander_->Expand("reach the beacon");
   ASSERT_TRUE(p.ok()) << p.status().ToString();
   Scene near = MarkerScene(false);
