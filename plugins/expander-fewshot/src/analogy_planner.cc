@@ -475,10 +475,13 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
 }
 
 /// A free move on the way to another step (an approach: "move" or "descend", not the plan's
-/// last step) whose target lies beyond the hand's reach is pulled onto the edge of the reach
-/// along each axis it exceeds: the hand lines up from as far as it can. Targets of contact
-/// steps, of presses and of the last step are where the task happens and are never moved.
-void PullApproachesIntoReach(MotionPlan* plan, const SceneView& v, std::vector<std::string>* notes) {
+/// last step) whose target lies beyond the hand's reach by more than the reach margin (which
+/// CheckReachable would refuse) is pulled onto the edge of the reach along each axis it
+/// exceeds: the hand lines up from as far as it can. Targets of contact steps, of presses and
+/// of the last step are where the task happens and are never moved; nor is a target within
+/// the margin, so every plan accepted without this rule is unchanged by it.
+void PullApproachesIntoReach(MotionPlan* plan, const SceneView& v, const PlannerSettings& s,
+                             std::vector<std::string>* notes) {
   const Gripper& g = v.scene().gripper;
   for (size_t i = 0; i + 1 < plan->steps.size(); ++i) {
     PlanStep& step = plan->steps[i];
@@ -487,8 +490,13 @@ void PullApproachesIntoReach(MotionPlan* plan, const SceneView& v, std::vector<s
     const Vec3 at = v.Position(step.entity);
     const Vec3 t = Add(at, step.offset);
     Vec3 pulled = t;
-    for (size_t k = 0; k < 3; ++k) pulled[k] = std::clamp(t[k], g.mocap_low[k], g.mocap_high[k]);
-    if (pulled == t) continue;
+    bool beyond = false;
+    for (size_t k = 0; k < 3; ++k) {
+      if (t[k] >= g.mocap_low[k] - s.reach_margin && t[k] <= g.mocap_high[k] + s.reach_margin) continue;
+      beyond = true;
+      pulled[k] = std::clamp(t[k], g.mocap_low[k], g.mocap_high[k]);
+    }
+    if (!beyond) continue;
     step.offset = Sub(pulled, at);
     notes->push_back("pulled the approach '" + step.purpose + "' from " + Format(t) + " into the hand's reach at " + Format(pulled));
   }
@@ -564,7 +572,7 @@ Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& sc
   }
   MotionPlan plan = best->plan;
   std::vector<std::string> notes = best->notes;
-  PullApproachesIntoReach(&plan, nv, &notes);
+  PullApproachesIntoReach(&plan, nv, settings, &notes);
   plan.task = prompt.task.empty() ? prompt.instruction : prompt.task;
   std::string rationale = "adapted from few-shot example '" + best->example->task.name + "' (\"" +
                           best->example->task.instruction + "\", score " + std::to_string(best->score).substr(0, 4) + ")";

@@ -16,9 +16,9 @@
 //     path from where the run starts to where it ends meets no slab of the new scene, the
 //     detour's waypoints are dropped. Clearance waypoints over a slab (free moves) or around
 //     it (moves in contact) are added when the new scene has slabs and the example's had none.
-//   - reach: an approach (a free move on the way to another step) beyond the hand's reach is
-//     pulled onto the edge of it; every other target at plan time must lie inside the hand's
-//     reach, or the plan is refused.
+//   - reach: an approach (a free move on the way to another step) beyond the hand's reach by
+//     more than the reach margin is pulled onto the edge of it; every other target at plan
+//     time must lie inside the hand's reach (within the margin), or the plan is refused.
 // When no rule covers a difference the planner says so instead of guessing.
 #pragma once
 
