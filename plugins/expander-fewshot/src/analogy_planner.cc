@@ -199,6 +199,12 @@ double ContextScore(const std::vector<std::string>& target, const std::set<std::
 
 bool IsContact(const PlanStep& s) { return s.primitive == "push" || s.primitive == "pull" || s.primitive == "slide"; }
 
+/// A step that keeps the hand where it is (grip, release).
+bool IsHold(const PlanStep& s) {
+  const PlanPrimitive* p = FindPlanPrimitive(s.primitive);
+  return p != nullptr && p->motion == PlanMotion::kHold;
+}
+
 /// Adds clearance waypoints where a straight hand path would cross a wall of the new scene.
 std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const SceneView& v, const PlannerSettings& s,
                                  std::vector<std::string>* notes) {
@@ -216,8 +222,7 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
   Vec3 prev = g.init_pos;
   for (size_t i = 0; i < steps.size(); ++i) {
     PlanStep step = steps[i];
-    const PlanPrimitive* p = FindPlanPrimitive(step.primitive);
-    bool hold = p != nullptr && p->motion == PlanMotion::kHold;
+    const bool hold = IsHold(step);
     // the fingers open as wide as this step or the next one (which starts where this ends) sets them
     double grip = std::min(step.gripper, i + 1 < steps.size() ? steps[i + 1].gripper : step.gripper);
     side_y = g.finger_open - (std::clamp(grip, -1.0, 1.0) + 1) / 2 * g.right_range + g.pad_half[1] + s.wall_margin;
@@ -287,9 +292,7 @@ Vec3 HandClearance(const Gripper& g, double margin) {
 
 /// Where a step sends the hand in scene `v`, having been at `from` (a hold stays there).
 Vec3 TargetOf(const PlanStep& step, const SceneView& v, const Vec3& from) {
-  const PlanPrimitive* p = FindPlanPrimitive(step.primitive);
-  if (p != nullptr && p->motion == PlanMotion::kHold) return from;
-  return Add(v.Position(step.entity), step.offset);
+  return IsHold(step) ? from : Add(v.Position(step.entity), step.offset);
 }
 
 /// A detour of a plan: steps [first, last) are waypoints on the way to step `last`.
@@ -317,18 +320,14 @@ std::vector<Detour> DetoursOf(const std::vector<PlanStep>& steps, const SceneVie
   std::vector<Vec3> at(steps.size() + 1);  // at[i]: where the hand is before step i
   at[0] = v.scene().gripper.init_pos;
   for (size_t i = 0; i < steps.size(); ++i) at[i + 1] = TargetOf(steps[i], v, at[i]);
-  auto holds = [&](size_t i) {
-    const PlanPrimitive* p = FindPlanPrimitive(steps[i].primitive);
-    return p != nullptr && p->motion == PlanMotion::kHold;
-  };
   for (size_t i = 0; i < steps.size();) {
-    if (holds(i)) {
+    if (IsHold(steps[i])) {
       ++i;
       continue;
     }
     size_t j = i;
-    while (j + 1 < steps.size() && !holds(j + 1) && IsContact(steps[j + 1]) == IsContact(steps[i])) ++j;
-    // the waypoints leave the straight path further than the clearance kept from a slab
+    while (j + 1 < steps.size() && !IsHold(steps[j + 1]) && IsContact(steps[j + 1]) == IsContact(steps[i])) ++j;
+    // how far the waypoints leave the straight path
     double off = 0;
     for (size_t k = i + 1; k <= j; ++k) off = std::max(off, DistanceToSegment(at[k], at[i], at[j + 1]));
     auto around = [&](const WorldBox& b) { return off > margin && PathMeets(at[i], at[j + 1], b, clearance); };
@@ -364,7 +363,7 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
 
   // entities keep their names: the new scene must have each entity the example's plan uses
   SceneView ev(ex.scene);
-  const bool ex_slab = !ev.Slabs().empty(), new_slab = !nv.Slabs().empty();
+  const bool ex_slab = !ev.Slabs().empty();
   const Vec3 clearance = HandClearance(nv.scene().gripper, settings.wall_margin);
   const std::vector<Detour> detours = DetoursOf(ex.plan.steps, ev, clearance, settings.wall_margin);
   std::vector<bool> waypoint(ex.plan.steps.size(), false);  // on a detour of the example
@@ -448,12 +447,12 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
   // a detour of the example whose straight path meets no slab here is dropped: the hand goes
   // straight to where the detour led
   std::vector<PlanStep> steps;
+  const std::vector<WorldBox> slabs = nv.Slabs();
   Vec3 at = nv.scene().gripper.init_pos;
   for (size_t i = 0; i < adapted.size();) {
     auto d = std::find_if(detours.begin(), detours.end(), [&](const Detour& x) { return x.first == i; });
     if (d != detours.end()) {
       const Vec3 end = TargetOf(adapted[d->last], nv, at);
-      const std::vector<WorldBox> slabs = nv.Slabs();
       const bool blocked = std::any_of(slabs.begin(), slabs.end(), [&](const WorldBox& b) { return PathMeets(at, end, b, clearance); });
       if (!blocked) {
         c.notes.push_back("dropped " + std::to_string(d->last - d->first) + " waypoint(s) before '" + adapted[d->last].purpose +
@@ -469,7 +468,7 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
     steps.push_back(adapted[i]);
     ++i;
   }
-  if (new_slab && !ex_slab) steps = ClearWalls(steps, nv, settings, &c.notes);
+  if (!slabs.empty() && !ex_slab) steps = ClearWalls(steps, nv, settings, &c.notes);
   c.plan.steps = std::move(steps);
   return c;
 }
