@@ -446,6 +446,86 @@ TEST_F(PolicyLcbcTest, ReadsTheConfiguredCameraAndOptionallyTheState) {
   EXPECT_EQ(*policy->Act(o), *loaded->Act(o));
 }
 
+// Episodes whose action only the state's first dimension tells (the frames show the square at
+// one place): with state_dims = 4 the token reads the leading four values of 39-D states
+// (experts) and 4-D ones (labelled demos) alike; without it the mixed sizes are refused.
+TEST_F(PolicyLcbcTest, StateDimsReadsTheLeadingDimensionsOfLongerAndShorterStates) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> lead(-1, 1), rest(-5, 5);
+  auto episodes = [&](int n, size_t dims_of_odd) {
+    std::vector<Episode> list;
+    for (int e = 0; e < n; ++e) {
+      Episode ep;
+      ep.task = {"toward", "synthetic", kToward};
+      ep.seed = static_cast<uint64_t>(e);
+      ep.provenance = e % 2 ? "generated+labeler-pose" : "expert";
+      const size_t dims = e % 2 ? dims_of_odd : 39;
+      for (int t = 0; t <= 4; ++t) {
+        std::vector<double> state(dims);
+        for (size_t k = 0; k < dims; ++k) state[k] = k == 0 ? lead(rng) : rest(rng);
+        if (t < 4) ep.actions.push_back(Action{state[0] > 0 ? 1.0 : -1.0, 0.0, 0.0, 0.0});
+        ep.states.push_back(std::move(state));
+        ep.video.frames.push_back(Frame(5, 5, kSide, rng));
+      }
+      ep.video.fps = 80;
+      list.push_back(std::move(ep));
+    }
+    return EpisodeList(std::move(list));
+  };
+  const std::string config = std::string(kSmall) + "use_state = true\nstate_dims = 4\n";
+  auto policy = Make(config + "epochs = 30\nbatch_size = 32\nlearning_rate = 0.003\n");
+  ASSERT_TRUE(policy);
+  RecordingMonitor monitor;
+  Status trained = policy->Train(episodes(120, 4), nullptr, monitor);
+  ASSERT_TRUE(trained.ok()) << trained.ToString();
+
+  // acting on 39-D states it has never seen, and on 4-D ones
+  ASSERT_TRUE(policy->BeginEpisode(kToward).ok());
+  int right = 0, all = 0;
+  for (size_t dims : {size_t{39}, size_t{4}}) {
+    for (int i = 0; i < 40; ++i) {
+      Observation o;
+      o.state.resize(dims);
+      for (size_t k = 0; k < dims; ++k) o.state[k] = k == 0 ? (i % 2 ? 0.6 : -0.6) : rest(rng);
+      o.images.emplace("agentview", Frame(5, 5, kSide, rng));
+      auto a = policy->Act(o);
+      ASSERT_TRUE(a.ok()) << a.status().ToString();
+      right += ((*a)[0] > 0) == (o.state[0] > 0);
+      ++all;
+    }
+  }
+  EXPECT_GT(static_cast<double>(right) / all, 0.9) << "the x direction follows the state's first dimension";
+
+  // a state shorter than the token reads is refused, saying what it needs
+  Observation shorter{{0.5, 0.0, 0.0}, {}};
+  shorter.images.emplace("agentview", Frame(5, 5, kSide, rng));
+  Status s = policy->Act(shorter).status();
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("at least 4"));
+
+  // the checkpoint records it: loading under another state_dims is refused naming both
+  std::string path = TempDir() + "/leading";
+  ASSERT_TRUE(policy->Save(path).ok());
+  auto all_dims = Make(std::string(kSmall) + "use_state = true\n");
+  s = all_dims->Load(path);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("state_dims = 4"));
+  EXPECT_THAT(s.message(), HasSubstr("state_dims = 0"));
+  auto same = Make(config);
+  ASSERT_TRUE(same->Load(path).ok());
+  ASSERT_TRUE(same->BeginEpisode(kToward).ok());
+  EXPECT_EQ(same->Act(shorter).status().code(), StatusCode::kInvalidArgument);
+
+  // without state_dims every state must have the first one's size; a demo with fewer
+  // dimensions than state_dims is refused
+  s = Make(std::string(kSmall) + "use_state = true\nepochs = 1\n")->Train(episodes(4, 4), nullptr, monitor);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("4-D state"));
+  s = Make(config + "epochs = 1\n")->Train(episodes(4, 3), nullptr, monitor);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("3-D state"));
+}
+
 TEST_F(PolicyLcbcTest, BadCallsAndTrainingData) {
   auto policy = Make(std::string(kSmall) + "epochs = 1\n");
   ASSERT_TRUE(policy);

@@ -15,6 +15,7 @@ Status WriteHeader(const std::string& dir, const CheckpointHeader& h) {
                               {"image_normalisation", h.image_normalisation},
                               {"use_state", h.use_state},
                               {"state_dim", h.state_dim},
+                              {"state_leading", h.state_leading},
                               {"state_mean", h.state_mean},
                               {"state_std", h.state_std},
                               {"encoder", h.encoder},
@@ -45,6 +46,7 @@ Expected<CheckpointHeader> ReadHeader(const std::string& dir) {
     h.image_normalisation = j.at("image_normalisation").get<std::string>();
     h.use_state = j.at("use_state").get<bool>();
     h.state_dim = j.at("state_dim").get<int64_t>();
+    h.state_leading = j.value("state_leading", false);
     h.state_mean = j.at("state_mean").get<std::vector<double>>();
     h.state_std = j.at("state_std").get<std::vector<double>>();
     h.encoder = j.at("encoder").get<std::string>();

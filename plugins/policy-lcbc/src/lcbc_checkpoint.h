@@ -27,6 +27,7 @@ struct CheckpointHeader {
   std::string image_normalisation = "rgb/255, (x - 0.5) / 0.5";
   bool use_state = false;
   int64_t state_dim = 0;              // 0 without use_state
+  bool state_leading = false;         // the state_dim leading dimensions of a longer state are read (state_dims > 0)
   std::vector<double> state_mean;     // state_dim values
   std::vector<double> state_std;
   std::string encoder = "word-tokens";

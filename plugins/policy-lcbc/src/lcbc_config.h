@@ -16,6 +16,7 @@ struct PolicyLcbcConfig {
   std::string camera = "agentview";
   int image_size = 64;
   bool use_state = false;
+  int state_dims = 0;
   // network
   std::vector<int64_t> conv_channels = {16, 32, 64};
   int model_dim = 64;
@@ -48,6 +49,12 @@ struct PolicyLcbcConfig {
              "whatever its size", Range{8, 1024});
     a->Visit(DEMOGEN_NVP(use_state),
              "also give the normalised 39-D state as one more token (LCBC is an image policy: false)");
+    a->Visit(DEMOGEN_NVP(state_dims),
+             "with use_state: how many leading dimensions of the state the token reads; 0 = all of them "
+             "(every episode's state must then have the same size), 4 = the hand's position and the "
+             "gripper's openness (obs[0:4]), the proprioception a robot reads and what labeler-pose labels "
+             "in generated demos (episodes with longer states, the experts' 39-D, give their first 4)",
+             Range{0, 4096});
     a->Visit(DEMOGEN_NVP(conv_channels),
              "channels of the image encoder's 3x3 stride-2 convolutions, one per layer; the last feature "
              "map's cells (image_size / 2^layers per side) are the image tokens",

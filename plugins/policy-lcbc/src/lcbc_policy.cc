@@ -108,11 +108,11 @@ class LcbcPolicy final : public PolicyLearner {
     std::vector<float> state;
     if (header_.use_state) {
       const auto& s = observation.state;
-      if (static_cast<int64_t>(s.size()) != header_.state_dim) {
+      if (!StateFits(s.size())) {
         return InvalidArgumentError("policy-lcbc: observation state has " + std::to_string(s.size()) +
-                                    " values; the policy was trained on " + std::to_string(header_.state_dim));
+                                    " values; the policy was trained on " + StateWanted());
       }
-      for (size_t i = 0; i < s.size(); ++i) {
+      for (size_t i = 0; i < static_cast<size_t>(header_.state_dim); ++i) {
         if (!std::isfinite(s[i])) return InvalidArgumentError("policy-lcbc: observation state[" + std::to_string(i) + "] is not finite");
         state.push_back(static_cast<float>((s[i] - header_.state_mean[i]) / header_.state_std[i]));
       }
@@ -173,6 +173,9 @@ class LcbcPolicy final : public PolicyLearner {
     if (h.use_state != config_.use_state) {
       return refuse("use_state", h.use_state ? "true" : "false", config_.use_state ? "true" : "false");
     }
+    if (const int64_t leading = h.state_leading ? h.state_dim : 0; h.use_state && leading != config_.state_dims) {
+      return refuse("state_dims", std::to_string(leading), std::to_string(config_.state_dims));
+    }
     if (h.action_dim != kActionDim) {
       return InvalidArgumentError("policy-lcbc: " + path + " has " + std::to_string(h.action_dim) + "-D actions; expected " +
                                   std::to_string(kActionDim));
@@ -209,6 +212,16 @@ class LcbcPolicy final : public PolicyLearner {
  private:
   LcbcPolicy(HostContext& host, PolicyLcbcConfig config)
       : host_(host), config_(std::move(config)), device_(config_.device == "cuda" ? torch::kCUDA : torch::kCPU) {}
+
+  // whether a state of `size` values holds what the state token reads, and what it reads
+  bool StateFits(size_t size) const {
+    const auto dims = static_cast<size_t>(header_.state_dim);
+    return header_.state_leading ? size >= dims : size == dims;
+  }
+  std::string StateWanted() const {
+    return (header_.state_leading ? "at least " : "") + std::to_string(header_.state_dim) +
+           (header_.state_leading ? " (the token reads the leading state_dims)" : "");
+  }
 
   std::shared_ptr<LcbcNet> MakeNet(const CheckpointHeader& h, Vocabulary vocabulary) const {
     LcbcArchitecture a;
@@ -277,9 +290,9 @@ class LcbcPolicy final : public PolicyLearner {
         }
         if (sd > 0) {
           const auto& s = e.states[t];
-          if (static_cast<int64_t>(s.size()) != sd) {
+          if (!StateFits(s.size())) {
             return InvalidArgumentError("policy-lcbc: " + step + " has a " + std::to_string(s.size()) + "-D state; expected " +
-                                        std::to_string(sd));
+                                        StateWanted());
           }
           for (int64_t k = 0; k < sd; ++k) {
             if (!std::isfinite(s[k])) return InvalidArgumentError("policy-lcbc: " + step + " has a non-finite state");
@@ -305,13 +318,18 @@ class LcbcPolicy final : public PolicyLearner {
       if (!episode.ok()) return episode.status().WithPrefix("policy-lcbc: training episode " + std::to_string(ref.index));
       for (size_t t = 0; t < episode->actions.size() && t < episode->states.size(); ++t) {
         const auto& s = episode->states[t];
-        if (sum.empty()) sum.assign(s.size(), 0), sum_sq.assign(s.size(), 0);
-        if (s.size() != sum.size()) {
+        const bool leading = config_.state_dims > 0;
+        if (sum.empty()) {
+          const size_t dims = leading ? static_cast<size_t>(config_.state_dims) : s.size();
+          sum.assign(dims, 0), sum_sq.assign(dims, 0);
+        }
+        if (leading ? s.size() < sum.size() : s.size() != sum.size()) {
           return InvalidArgumentError("policy-lcbc: " + EpisodeName("training", ref.index, episode->task.name) + " step " +
                                       std::to_string(t) + " has a " + std::to_string(s.size()) + "-D state; expected " +
-                                      std::to_string(sum.size()));
+                                      (leading ? "at least " + std::to_string(sum.size()) + " (state_dims)"
+                                               : std::to_string(sum.size()) + " (the first training state's size)"));
         }
-        for (size_t k = 0; k < s.size(); ++k) sum[k] += s[k], sum_sq[k] += s[k] * s[k];
+        for (size_t k = 0; k < sum.size(); ++k) sum[k] += s[k], sum_sq[k] += s[k] * s[k];
         ++count;
       }
     }
@@ -319,6 +337,7 @@ class LcbcPolicy final : public PolicyLearner {
                                                 "dataset was labelled without them, labelled_states = \"none\"); set "
                                                 "policy_learner.config.use_state = false to train on frames alone");
     h->state_dim = static_cast<int64_t>(sum.size());
+    h->state_leading = config_.state_dims > 0;
     for (size_t k = 0; k < sum.size(); ++k) {
       double mean = sum[k] / count, var = std::max(0.0, sum_sq[k] / count - mean * mean);
       double sd = std::sqrt(var);
