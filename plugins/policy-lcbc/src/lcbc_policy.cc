@@ -37,6 +37,13 @@ using policy_common::Vocabulary;
 constexpr const char* kPluginVersion = "0.1.0";
 constexpr int64_t kActionDim = 4;
 
+// whether a state of `size` values holds what a state token of `dims` values reads (`leading`:
+// the first `dims` of a state at least that long; else exactly `dims`), and what it needs
+bool StateFits(size_t size, size_t dims, bool leading) { return leading ? size >= dims : size == dims; }
+std::string StateWanted(size_t dims, bool leading) {
+  return leading ? "at least " + std::to_string(dims) + " (the token reads the leading state_dims)" : std::to_string(dims);
+}
+
 // frame-action pairs of some episodes, in memory (CPU)
 struct Chunk {
   torch::Tensor images;       // [N, 3, S, S] uint8
@@ -213,14 +220,12 @@ class LcbcPolicy final : public PolicyLearner {
   LcbcPolicy(HostContext& host, PolicyLcbcConfig config)
       : host_(host), config_(std::move(config)), device_(config_.device == "cuda" ? torch::kCUDA : torch::kCPU) {}
 
-  // whether a state of `size` values holds what the state token reads, and what it reads
+  // the state checks against the trained header
   bool StateFits(size_t size) const {
-    const auto dims = static_cast<size_t>(header_.state_dim);
-    return header_.state_leading ? size >= dims : size == dims;
+    return policy_lcbc::StateFits(size, static_cast<size_t>(header_.state_dim), header_.state_leading);
   }
   std::string StateWanted() const {
-    return (header_.state_leading ? "at least " : "") + std::to_string(header_.state_dim) +
-           (header_.state_leading ? " (the token reads the leading state_dims)" : "");
+    return policy_lcbc::StateWanted(static_cast<size_t>(header_.state_dim), header_.state_leading);
   }
 
   std::shared_ptr<LcbcNet> MakeNet(const CheckpointHeader& h, Vocabulary vocabulary) const {
@@ -323,11 +328,11 @@ class LcbcPolicy final : public PolicyLearner {
           const size_t dims = leading ? static_cast<size_t>(config_.state_dims) : s.size();
           sum.assign(dims, 0), sum_sq.assign(dims, 0);
         }
-        if (leading ? s.size() < sum.size() : s.size() != sum.size()) {
+        if (!policy_lcbc::StateFits(s.size(), sum.size(), leading)) {
           return InvalidArgumentError("policy-lcbc: " + EpisodeName("training", ref.index, episode->task.name) + " step " +
                                       std::to_string(t) + " has a " + std::to_string(s.size()) + "-D state; expected " +
-                                      (leading ? "at least " + std::to_string(sum.size()) + " (state_dims)"
-                                               : std::to_string(sum.size()) + " (the first training state's size)"));
+                                      policy_lcbc::StateWanted(sum.size(), leading) +
+                                      (leading ? "" : " (the first training state's size)"));
         }
         for (size_t k = 0; k < sum.size(); ++k) sum[k] += s[k], sum_sq[k] += s[k] * s[k];
         ++count;
