@@ -362,6 +362,170 @@ TEST_F(FewShotTest, AnApproachBeyondReachIsPulledIntoItAndTheTargetItselfIsNot) 
   EXPECT_THAT(refused.status().message(), HasSubstr("unreachable plan: step 1"));
 }
 
+// A made-up sliding part: a tray on a slide (q in [-0.2, 0]; negative draws it out toward the
+// hand along -y, or along the yawed frame), with a bar handle on standoffs in front of it and a
+// point 1 cm in front of the bar; optionally a static lid over it, so that nothing reaches the
+// tray from above behind the bar's gap. The goal marker lies 19 cm out along the slide.
+Scene TrayScene(const std::string& part, bool lid, double yaw = 0) {
+  Scene scene;
+  scene.name = part + "-scene";
+  const Quat turn = AxisAngle({0, 0, 1}, yaw);
+  auto box = [](const std::string& name, Vec3 half, Vec3 pos) {
+    Geom g;
+    g.name = name;
+    g.size = half;
+    g.pose.pos = pos;
+    return g;
+  };
+  auto rod = [](const std::string& name, double r, double half, Vec3 pos, Vec3 along) {
+    Geom g;
+    g.name = name;
+    g.type = GeomType::kCapsule;
+    g.size = {r, half, 0};
+    g.pose.pos = pos;
+    g.pose.quat = along[0] != 0 ? AxisAngle({0, 1, 0}, M_PI / 2) : AxisAngle({1, 0, 0}, M_PI / 2);
+    return g;
+  };
+  Body housing;
+  housing.name = part + "_housing";
+  housing.pose.pos = Add({0, 0.6, 0}, Rotate(turn, {0, 0.25, 0}));
+  housing.pose.quat = turn;
+  housing.geoms.push_back(box(part + "_base", {0.102, 0.1, 0.014}, {0, 0, 0.014}));
+  if (lid) housing.geoms.push_back(box(part + "_lid", {0.102, 0.1, 0.008}, {0, 0, 0.16}));
+  Body tray;
+  tray.name = part;
+  tray.parent = housing.name;
+  tray.pose.pos = {0, -0.01, 0.09};
+  Joint slide;
+  slide.name = part + "_slide";
+  slide.type = JointType::kSlide;
+  slide.axis = {0, 1, 0};
+  slide.limited = true;
+  slide.lower = -0.2;
+  tray.joints.push_back(slide);
+  tray.geoms = {box(part + "_front", {0.1, 0.008, 0.052}, {0, -0.082, 0.008}),
+                box(part + "_back", {0.1, 0.008, 0.052}, {0, 0.082, 0.008}),
+                box(part + "_floor", {0.1, 0.09, 0.008}, {0, 0, -0.052}),
+                rod(part + "_standoff_l", 0.009, 0.03, {-0.05, -0.12, 0}, {0, 1, 0}),
+                rod(part + "_standoff_r", 0.009, 0.03, {0.05, -0.12, 0}, {0, 1, 0}),
+                rod(part + "_bar", 0.009, 0.05, {0, -0.15, 0}, {1, 0, 0})};
+  scene.bodies = {housing, tray};
+  Site grab;
+  grab.name = part + "_grab";
+  grab.body = part;
+  grab.pos = {0, -0.16, 0};
+  Site goal;
+  goal.name = "goal";
+  goal.pos = Add(housing.pose.pos, Rotate(turn, {0, -0.36, 0.09}));
+  scene.sites = {grab, goal};
+  return scene;
+}
+
+PlanStep StepTo(const std::string& primitive, const std::string& entity, Vec3 offset, double gripper) {
+  PlanStep s = MoveTo(entity, offset);
+  s.primitive = primitive;
+  s.gripper = gripper;
+  s.max_steps = 60;
+  return s;
+}
+
+TEST_F(FewShotTest, APullNoExampleMakesIsComposedFromAnotherPartsPullAlongThePartsOwnSlide) {
+  // the example about the tray pushes it in from the front; its mirror would have to come down
+  // behind the bar, through the lid
+  const std::vector<PlanStep> push_in = {StepTo("move", "tray_grab", {0, -0.06, 0.25}, 1),
+                                         StepTo("descend", "tray_grab", {0, -0.06, 0.03}, 1),
+                                         StepTo("move", "tray_grab", {0, 0, 0.03}, 1),
+                                         StepTo("push", "tray_grab", {0, 0.1, 0.03}, 1)};
+  // another part, turned a quarter turn, is drawn out by its bar: fingers open round it, pulled
+  const std::vector<PlanStep> draw_out = {StepTo("move", "bin_grab", {0, 0, 0.25}, -1),
+                                          StepTo("descend", "bin_grab", {0, 0, -0.02}, -1),
+                                          StepTo("pull", "goal", {0.09, 0, -0.02}, -1)};
+  PlanningKnowledge k;
+  // the task to plan is known by its words (as a zero-shot task is), with no example
+  k.tasks = {{"shut-tray", "tray", "close the tray"}, {"open-bin", "bin", "open the bin"}, {"draw-tray", "tray", "open the tray"}};
+  const Scene closed_tray = TrayScene("tray", true);
+  const Scene bin = TrayScene("bin", false, M_PI / 2);
+  k.examples = {PlanExample{k.tasks[0], closed_tray, MotionPlan{"shut-tray", push_in, ""}},
+                PlanExample{k.tasks[1], bin, MotionPlan{"open-bin", draw_out, ""}}};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto p = expander_->Expand("open the tray");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+
+  auto plan = expander_->Plan(*p, closed_tray);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  EXPECT_THAT(plan->rationale, HasSubstr("composed from few-shot example 'open-bin'"));
+  EXPECT_THAT(plan->rationale, HasSubstr("'shut-tray' pushes it the other way"));
+  ASSERT_EQ(plan->steps.size(), 3u) << plan->rationale;
+  // the approach is carried to the tray's own point (no name rewritten): above it, then down
+  // to where the open fingers straddle the bar, the rear one in the gap before the tray's front
+  for (size_t i = 0; i < 2; ++i) EXPECT_EQ(plan->steps[i].entity, "tray_grab");
+  const Vec3 grab = Add(closed_tray.bodies[0].pose.pos, {0, -0.01 - 0.16, 0.09});
+  const Vec3 engaged = Add(grab, plan->steps[1].offset);
+  EXPECT_NEAR(engaged[0], grab[0], 1e-6);
+  EXPECT_NEAR(engaged[2], grab[2] - 0.02, 1e-6);
+  const double rear = engaged[1] + closed_tray.gripper.finger_open;  // the open rear finger
+  EXPECT_GT(rear, grab[1] + 0.01 + 0.009);                           // behind the bar
+  EXPECT_LT(rear, grab[1] + 0.16 - 0.09);                            // before the front
+  // the pull runs along the tray's slide to the goal marker (19 cm, its full range less 1 cm) and
+  // the 1 cm the range leaves past it; a point of the world, not a renamed entity
+  EXPECT_EQ(plan->steps[2].primitive, "pull");
+  EXPECT_EQ(plan->steps[2].entity, "");
+  EXPECT_NEAR(plan->steps[2].offset[0], engaged[0], 1e-6);
+  EXPECT_NEAR(plan->steps[2].offset[1], engaged[1] - 0.2, 1e-6);
+  EXPECT_NEAR(plan->steps[2].offset[2], engaged[2], 1e-6);
+
+  // without a lid the mirror's approach still passes through the tray's front: refused the same
+  // way; and with no example that pulls a part, nothing is composed: the planner says why
+  k.examples.pop_back();
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto refused = expander_->Plan(*p, closed_tray);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().message(), HasSubstr("mirrored, its approach to 'tray_grab' runs the fingers into the scene"));
+
+  // a push whose mirror stays clear (straight down onto the point) is mirrored as before
+  k.examples[0].plan.steps = {StepTo("move", "tray_grab", {0, 0, 0.25}, 1), StepTo("descend", "tray_grab", {0, 0, 0.03}, 1),
+                              StepTo("push", "tray_grab", {0, 0.1, 0.03}, 1)};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto mirrored = expander_->Plan(*p, closed_tray);
+  ASSERT_TRUE(mirrored.ok()) << mirrored.status().ToString();
+  EXPECT_THAT(mirrored->rationale, HasSubstr("adapted from few-shot example 'shut-tray'"));
+  EXPECT_NEAR(mirrored->steps[2].offset[1], -0.1, 1e-9);
+}
+
+TEST_F(FewShotTest, AWallTheExampleLackedIsClimbedByAPushAndGoneAroundByASlide) {
+  // the example, in a scene without a slab, comes in low 25 cm in front of the marker and pushes
+  // into it; in a scene with a slab between, the push goes over the slab and comes down behind it
+  // to the push's height (a part beyond a wall is pressed level, not landed on)
+  PlanStep push = MoveTo("beacon", {0, 0.02, -0.05});
+  push.primitive = "push";
+  LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.25, -0.05}), push});
+  auto p = expander_->Expand("reach the beacon");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  const Scene walled = MarkerScene(true);
+  auto plan = expander_->Plan(*p, walled);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  ASSERT_EQ(plan->steps.size(), 5u) << plan->rationale;
+  EXPECT_EQ(plan->steps[1].purpose, "clear the wall");
+  EXPECT_EQ(plan->steps[2].purpose, "clear the wall");
+  EXPECT_EQ(plan->steps[3].purpose, "come down behind the wall");
+  const double wall_top = 0.06 + 0.06, wall_back = 0.72 + 0.01;
+  EXPECT_GT(plan->steps[2].offset[2], wall_top);                    // over the slab
+  EXPECT_GT(plan->steps[3].offset[1], wall_back);                   // behind it
+  EXPECT_NEAR(plan->steps[3].offset[2], 0.1 - 0.05, 1e-9);          // at the push's height
+  EXPECT_EQ(plan->steps[4].primitive, "push");
+  EXPECT_THAT(plan->rationale, HasSubstr("one behind it at the push's height"));
+
+  // an object slid along the table keeps its height and goes round the slab's nearer end
+  push.primitive = "slide";
+  LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.25, -0.05}), push});
+  auto slid = expander_->Plan(*p, walled);
+  ASSERT_TRUE(slid.ok()) << slid.status().ToString();
+  ASSERT_EQ(slid->steps.size(), 4u) << slid->rationale;
+  EXPECT_EQ(slid->steps[1].purpose, "go around the wall");
+  EXPECT_GT(std::abs(slid->steps[1].offset[0]), 0.12);              // beyond the slab's end
+  EXPECT_NEAR(slid->steps[1].offset[2], 0.1 - 0.05, 1e-9);
+}
+
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {
   auto p = expander_->Plan(ExpandedPrompt{}, Scene{});
   EXPECT_EQ(p.status().code(), StatusCode::kFailedPrecondition);

@@ -2,6 +2,7 @@
 #include "analogy_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -164,6 +165,10 @@ struct Candidate {
   std::string refusal;  // non-empty: why it does not apply
   std::vector<std::string> notes;
   MotionPlan plan;
+  // set when the example was refused because, mirrored, its contact would pull its entity
+  // away from the part's body from inside it: the entity and the way it must move here
+  std::string pull_entity;
+  Vec3 pull_motion{0, 0, 0};
 };
 
 struct Target {
@@ -258,8 +263,8 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
       a.entity = b.entity = wall_entity;
       a.tolerance = b.tolerance = std::max(step.tolerance, 0.02);
       a.max_steps = b.max_steps = std::min(step.max_steps, kWaypointSteps);
-      if (IsContact(step)) {
-        // in contact: keep the height and go round the nearer end of the wall
+      if (step.primitive == "slide") {
+        // carrying an object along the table: keep the height and go round the nearer end of the wall
         double mid_x = (prev[0] + target[0]) / 2;
         double end_x = (mid_x - lo[0] < hi[0] - mid_x) ? lo[0] - side_x - 0.05 : hi[0] + side_x + 0.05;
         a.offset = {end_x, prev[1], prev[2]};
@@ -273,6 +278,18 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
         b.offset = {target[0], far_y, std::max(z, target[2])};
         a.purpose = b.purpose = "clear the wall";
         notes->push_back("added two waypoints over the wall at z = " + std::to_string(z).substr(0, 5));
+        if (IsContact(step) && target[2] < b.offset[2]) {
+          // a push toward a part beyond the wall: come down behind the wall first, so the push
+          // runs level into the part instead of landing on top of it
+          PlanStep c = b;
+          c.offset = {target[0], far_y, target[2]};
+          c.purpose = "come down behind the wall";
+          out.push_back(a);
+          out.push_back(b);
+          out.push_back(c);
+          notes->push_back("and one behind it at the push's height");
+          break;
+        }
       }
       out.push_back(a);
       out.push_back(b);
@@ -337,6 +354,321 @@ std::vector<Detour> DetoursOf(const std::vector<PlanStep>& steps, const SceneVie
   return detours;
 }
 
+// ---- pulling a part away from its body (geometry only) ----
+
+constexpr double kCatchLength = 0.06;  // a finger moving this far along a pull must meet the part
+constexpr double kFitStep = 0.002;     // search step, and the largest shift, of the engagement
+constexpr double kFitRange = 0.06;
+constexpr double kFitMargin = 0.003;   // free space kept around the fingers
+constexpr double kArcStep = 0.26;
+constexpr double kLead = 0.01;         // a hand this far ahead of its part's centre, along the motion, pulls it      // radians between waypoints along a hinge's arc (15 degrees)
+
+/// Where the hand is before each step of `steps` in scene `v` (at[i]), and after the last (at[n]).
+std::vector<Vec3> HandPath(const std::vector<PlanStep>& steps, const SceneView& v) {
+  std::vector<Vec3> at(steps.size() + 1);
+  at[0] = v.scene().gripper.init_pos;
+  for (size_t i = 0; i < steps.size(); ++i) at[i + 1] = TargetOf(steps[i], v, at[i]);
+  return at;
+}
+
+/// A plan's first run of contact steps [first, end) and the entity the hand engaged for it: the
+/// entity of the last moving step before the run, where the hand was when the run began.
+struct ContactRun {
+  size_t first = 0;
+  size_t end = 0;
+  std::string entity;
+  Vec3 start{0, 0, 0};   // the hand when the run begins
+  Vec3 finish{0, 0, 0};  // and when it ends
+};
+
+bool FindContactRun(const std::vector<PlanStep>& steps, const SceneView& v, ContactRun* run) {
+  size_t first = 0;
+  while (first < steps.size() && !IsContact(steps[first])) ++first;
+  if (first == 0 || first == steps.size()) return false;
+  size_t engaged = first;
+  while (engaged > 0 && IsHold(steps[engaged - 1])) --engaged;
+  if (engaged == 0 || steps[engaged - 1].entity.empty()) return false;
+  size_t end = first;
+  while (end < steps.size() && IsContact(steps[end])) ++end;
+  const std::vector<Vec3> at = HandPath(steps, v);
+  *run = {first, end, steps[engaged - 1].entity, at[first], at[end]};
+  return true;
+}
+
+/// The world boxes of the colliding geoms of body `body` and every body under it; of every body
+/// of the scene when `body` < 0.
+std::vector<WorldBox> PartBoxes(const SceneView& v, int body) {
+  const Scene& scene = v.scene();
+  std::vector<WorldBox> boxes;
+  for (size_t i = 0; i < scene.bodies.size(); ++i) {
+    bool under = body < 0;
+    for (int b = static_cast<int>(i); b >= 0 && !under; b = FindBody(scene, scene.bodies[static_cast<size_t>(b)].parent)) {
+      under = b == body;
+    }
+    if (!under) continue;
+    for (const Geom& g : scene.bodies[i].geoms) {
+      if (g.collide) boxes.push_back(BoundingBox(v.BodyPose(static_cast<int>(i)), g));
+    }
+  }
+  return boxes;
+}
+
+/// The direction a contact run moved its entity along the entity's articulation (unit).
+Vec3 RunMotion(const ContactRun& run, const SceneView& v) {
+  const Vec3 d = v.MotionDirection(run.entity);
+  return Dot(Sub(run.finish, run.start), d) >= 0 ? d : Scale(d, -1);
+}
+
+/// A frame set by a horizontal-ish motion `m`: x along it, y across it in the table plane, z up.
+Basis MotionFrame(const Vec3& m) {
+  Basis b;
+  b.x = Normalized(m);
+  b.y = Normalized(Cross(Vec3{0, 0, 1}, b.x));
+  b.z = Cross(b.x, b.y);
+  return b;
+}
+
+/// The two fingers of the hand at `hand` with gripper command `grip` (-1 open, +1 closed): a box
+/// per finger, its claw and pad (demogen/scene.h Gripper), as centre and half extents.
+std::array<std::pair<Vec3, Vec3>, 2> Fingers(const Gripper& g, const Vec3& hand, double grip) {
+  const double closed = (std::clamp(grip, -1.0, 1.0) + 1) / 2;
+  const Vec3 half{g.pad_half[0], 2 * g.pad_half[1], g.pad_half[2]};
+  const double right = -g.finger_open + closed * g.right_range + g.pad_half[1];
+  const double left = g.finger_open - closed * g.left_range - g.pad_half[1];
+  return {{{Add(hand, {0, right, 0}), half}, {Add(hand, {0, left, 0}), half}}};
+}
+
+/// Do the fingers, going straight from `a` to `b` with command `grip`, come within `margin` of a box?
+bool FingersMeet(const Gripper& g, const Vec3& a, const Vec3& b, double grip, const std::vector<WorldBox>& boxes,
+                 double margin) {
+  const auto from = Fingers(g, a, grip);
+  const auto to = Fingers(g, b, grip);
+  for (size_t f = 0; f < 2; ++f) {
+    const Vec3 grow = Add(from[f].second, {margin, margin, margin});
+    for (const WorldBox& box : boxes) {
+      if (PathMeets(from[f].first, to[f].first, box, grow)) return true;
+    }
+  }
+  return false;
+}
+
+/// Does a finger, going straight from `a` to `b` with command `grip`, pass through a box: its
+/// centre crossing the box's middle plane across the box's thinnest axis, inside the box's other
+/// two extents? A finger that grazes a box, or ends against it, does not.
+bool FingersCross(const Gripper& g, const Vec3& a, const Vec3& b, double grip, const std::vector<WorldBox>& boxes) {
+  const auto from = Fingers(g, a, grip);
+  const auto to = Fingers(g, b, grip);
+  for (size_t f = 0; f < 2; ++f) {
+    const Vec3& p = from[f].first;
+    const Vec3& q = to[f].first;
+    for (const WorldBox& box : boxes) {
+      size_t thin = 0;
+      for (size_t k = 1; k < 3; ++k) {
+        if (box.hi[k] - box.lo[k] < box.hi[thin] - box.lo[thin]) thin = k;
+      }
+      const double mid = (box.lo[thin] + box.hi[thin]) / 2;
+      if ((p[thin] - mid) * (q[thin] - mid) >= 0) continue;
+      const Vec3 x = Add(p, Scale(Sub(q, p), (mid - p[thin]) / (q[thin] - p[thin])));
+      bool inside = true;
+      for (size_t k = 0; k < 3 && inside; ++k) inside = k == thin || (x[k] > box.lo[k] && x[k] < box.hi[k]);
+      if (inside) return true;
+    }
+  }
+  return false;
+}
+
+/// Do the fingers, along the approach (steps [0, first) from the hand's start) to the part that
+/// carries `entity`, pass through any colliding geom of the scene (FingersCross)? The last move,
+/// which ends at the part, only counts when it passes through something else.
+bool ApproachMeets(const std::vector<PlanStep>& steps, size_t first, const std::string& entity, const SceneView& v) {
+  const int part = v.ArticulationOf(entity).body;
+  std::vector<WorldBox> everything, others;
+  const Scene& scene = v.scene();
+  for (size_t b = 0; b < scene.bodies.size(); ++b) {
+    bool in_part = false;
+    for (int k = static_cast<int>(b); k >= 0 && !in_part; k = FindBody(scene, scene.bodies[static_cast<size_t>(k)].parent)) in_part = k == part;
+    for (const Geom& g : scene.bodies[b].geoms) {
+      if (!g.collide) continue;
+      everything.push_back(BoundingBox(v.BodyPose(static_cast<int>(b)), g));
+      if (!in_part) others.push_back(everything.back());
+    }
+  }
+  const std::vector<Vec3> at = HandPath(steps, v);
+  size_t last = first;
+  while (last > 0 && IsHold(steps[last - 1])) --last;
+  for (size_t i = 0; i < first; ++i) {
+    if (IsHold(steps[i])) continue;
+    if (FingersCross(scene.gripper, at[i], at[i + 1], steps[i].gripper, i + 1 == last ? others : everything)) return true;
+  }
+  return false;
+}
+
+/// The centre of a part's volume: the volume-weighted centre of the colliding geoms of body
+/// `body` and the bodies under it.
+Vec3 PartCentre(const SceneView& v, int body) {
+  const Scene& scene = v.scene();
+  Vec3 sum{0, 0, 0};
+  double total = 0;
+  for (size_t i = 0; i < scene.bodies.size(); ++i) {
+    bool under = false;
+    for (int b = static_cast<int>(i); b >= 0 && !under; b = FindBody(scene, scene.bodies[static_cast<size_t>(b)].parent)) under = b == body;
+    if (!under) continue;
+    for (const Geom& g : scene.bodies[i].geoms) {
+      if (!g.collide) continue;
+      const Vec3 h = HalfExtents(g);
+      const double r = g.size[0];
+      double volume = 8 * h[0] * h[1] * h[2];
+      if (g.type == GeomType::kSphere) volume = 4.0 / 3 * M_PI * r * r * r;
+      if (g.type == GeomType::kCylinder) volume = 2 * M_PI * r * r * g.size[1];
+      if (g.type == GeomType::kCapsule) volume = 2 * M_PI * r * r * g.size[1] + 4.0 / 3 * M_PI * r * r * r;
+      sum = Add(sum, Scale(Transform(v.BodyPose(static_cast<int>(i)), g.pose.pos), volume));
+      total += volume;
+    }
+  }
+  return total > 0 ? Scale(sum, 1 / total) : v.BodyPose(body).pos;
+}
+
+/// How far ahead of its part's centre, along the run's motion, the hand was as the run began:
+/// positive, the hand drew the part toward itself (a pull: it hooked or held it); negative, it
+/// pushed the part ahead of it.
+double Lead(const ContactRun& run, const SceneView& v) {
+  return Dot(Sub(run.start, PartCentre(v, v.ArticulationOf(run.entity).body)), RunMotion(run, v));
+}
+
+/// A plan that pulls `entity` (moving along `m` at it in scene `nv`) away from its body, composed
+/// from a pull example: the example's approach and engagement, carried from the entity it pulled
+/// to this one in the frames the two pulls set (x along the pull, y across, z up), moved along the
+/// pull until the fingers fit beside the part and catch it; then the pull itself along the
+/// entity's own slide or arc to the goal marker, past it as far as the example went past its own.
+Expected<std::vector<PlanStep>> ComposePull(const PlanExample& ex, const ContactRun& run, const SceneView& ev,
+                                            const std::string& entity, const Vec3& m, const SceneView& nv,
+                                            std::vector<std::string>* notes) {
+  const Gripper& g = nv.scene().gripper;
+  if (std::abs(m[2]) > kParallel) return InvalidArgumentError("'" + entity + "' moves vertically here: no pull is composed for that");
+  const Basis from = MotionFrame(RunMotion(run, ev));
+  const Basis to = MotionFrame(m);
+  const Vec3 ex_at = ev.Position(run.entity);
+  const Vec3 at = nv.Position(entity);
+  const std::vector<Vec3> ex_path = HandPath(ex.plan.steps, ev);
+  std::vector<PlanStep> steps;
+  std::vector<Vec3> points;  // where each approach step sends the hand
+  for (size_t i = 0; i < run.first; ++i) {
+    PlanStep s = ex.plan.steps[i];
+    s.entity = entity;
+    s.offset = to.ToWorld(from.ToLocal(Sub(ex_path[i + 1], ex_at)));
+    steps.push_back(s);
+    points.push_back(Add(at, s.offset));
+  }
+  // the engagement: the approach, shifted along the pull, whose fingers (after its first move)
+  // pass clear of everything and end where moving along the pull catches the part
+  const std::vector<WorldBox> everything = PartBoxes(nv, -1);
+  const std::vector<WorldBox> part = PartBoxes(nv, nv.ArticulationOf(entity).body);
+  const double grip = steps.back().gripper;
+  auto fits = [&](double t) {
+    const Vec3 shift = Scale(to.x, -t);
+    for (size_t k = 1; k < points.size(); ++k) {
+      if (IsHold(steps[k])) continue;
+      if (FingersMeet(g, Add(points[k - 1], shift), Add(points[k], shift), steps[k].gripper, everything, kFitMargin)) return false;
+    }
+    const Vec3 p = Add(points.back(), shift);
+    return FingersMeet(g, p, Add(p, Scale(to.x, kCatchLength)), grip, part, 0);
+  };
+  double shift = NAN;
+  for (double d = 0; d <= kFitRange + 1e-9 && std::isnan(shift); d += kFitStep) {
+    if (fits(d)) shift = d;
+    else if (d > 0 && fits(-d)) shift = -d;
+  }
+  if (std::isnan(shift)) {
+    return InvalidArgumentError("no place near '" + entity + "' within " + std::to_string(static_cast<int>(kFitRange * 100)) +
+                                " cm along the pull where the fingers of example '" + ex.task.name +
+                                "' fit beside its part and catch it");
+  }
+  for (PlanStep& s : steps) s.offset = Sub(s.offset, Scale(to.x, shift));
+  const Vec3 p = Sub(points.back(), Scale(to.x, shift));
+  if (std::abs(shift) > 1e-9) {
+    notes->push_back("the engagement moved " + std::to_string(shift * 100).substr(0, 4) + " cm against the pull to fit the fingers beside the part");
+  }
+
+  // how far the example's hand went past its goal marker when its pull ended, beyond the
+  // distance it kept from the entity it engaged
+  double past = 0;
+  if (FindSite(ev.scene(), "goal") >= 0) {
+    const Vec3 d = Sub(run.finish, ev.Position("goal"));
+    const Vec3 e = Sub(run.start, ex_at);
+    past = std::clamp(std::hypot(d[0], d[1]) - std::hypot(e[0], e[1]), 0.0, kCatchLength * 2);
+  }
+  // the hand goes no farther than the joint's range, nor past the goal beyond its reach
+  auto reachable = [&](const Vec3& q) {
+    for (size_t k = 0; k < 3; ++k) {
+      if (q[k] < g.mocap_low[k] || q[k] > g.mocap_high[k]) return false;
+    }
+    return true;
+  };
+  const PlanStep& ex_pull = ex.plan.steps[run.first];
+  int ex_budget = 0;
+  for (size_t i = run.first; i < run.end; ++i) ex_budget += ex.plan.steps[i].max_steps;
+  const double ex_length = std::max(Norm(Sub(run.finish, run.start)), 0.01);
+  auto pull_to = [&](const Vec3& target, double length, bool last) {
+    PlanStep s = ex_pull;
+    s.primitive = "pull";
+    s.entity.clear();  // a point of the world: where the hand carries the part
+    s.offset = target;
+    s.tolerance = last ? 0.01 : 0.02;
+    s.max_steps = std::max(25, static_cast<int>(std::ceil(ex_budget * length / ex_length)));
+    s.purpose = "pull '" + entity + "' along its articulation";
+    steps.push_back(s);
+  };
+  if (FindSite(nv.scene(), "goal") < 0) return InvalidArgumentError("the scene has no goal marker to pull '" + entity + "' to");
+  const Vec3 goal = nv.Position("goal");
+  const Articulation a = nv.ArticulationOf(entity);
+  const Pose& f = nv.BodyPose(a.body);
+  const Joint& j = *a.joint;
+  if (j.type == JointType::kSlide) {
+    const double travel = Dot(Sub(goal, at), to.x);
+    if (travel <= 0) return InvalidArgumentError("the goal marker is not along the pull of '" + entity + "'");
+    double length = travel + past;
+    if (j.limited) length = std::min(length, std::max(travel, Dot(Scale(Rotate(f.quat, j.axis), (j.upper - j.initial) >= -(j.lower - j.initial) ? j.upper - j.initial : j.lower - j.initial), to.x)));
+    while (length - kFitStep > travel && !reachable(Add(p, Scale(to.x, length)))) length -= kFitStep;
+    past = length - travel;
+    pull_to(Add(p, Scale(to.x, length)), length, true);
+    notes->push_back("pulled along the slide " + std::to_string(travel * 100).substr(0, 4) + " cm to the goal marker and " +
+                     std::to_string(past * 100).substr(0, 4) + " cm past it");
+  } else {
+    const Vec3 axis = Normalized(Rotate(f.quat, j.axis));
+    const Vec3 anchor = Transform(f, j.anchor);
+    const double sign = Dot(Cross(axis, Sub(at, anchor)), to.x) >= 0 ? 1 : -1;  // the turn that moves the entity along the pull
+    double limit = M_PI;
+    if (j.limited) limit = std::min(limit, sign > 0 ? j.upper - j.initial : j.initial - j.lower);
+    auto turned = [&](const Vec3& q, double angle) { return Add(anchor, Rotate(AxisAngle(axis, sign * angle), Sub(q, anchor))); };
+    double best = 0, nearest = Norm(Sub(at, goal));
+    for (double angle = 0; angle <= limit; angle += M_PI / 180) {
+      const double d = Norm(Sub(turned(at, angle), goal));
+      if (d < nearest) nearest = d, best = angle;
+    }
+    if (best <= 0) return InvalidArgumentError("turning '" + entity + "' along the pull brings it no nearer the goal marker");
+    const Vec3 r = Sub(p, anchor);
+    const double radius = std::max(Norm(Sub(r, Scale(axis, Dot(r, axis)))), 0.05);
+    double end = std::max(best, std::min(best + past / radius, limit));
+    while (end - M_PI / 180 > best && !reachable(turned(p, end))) end -= M_PI / 180;
+    past = (end - best) * radius;
+    const int n = std::max(1, static_cast<int>(std::ceil(end / kArcStep)));
+    int clamped = 0;
+    for (int k = 1; k <= n; ++k) {
+      Vec3 q = turned(p, end * k / n);
+      if (!reachable(q)) {
+        for (size_t a = 0; a < 3; ++a) q[a] = std::clamp(q[a], g.mocap_low[a], g.mocap_high[a]);
+        ++clamped;
+      }
+      pull_to(q, radius * end / n, k == n);
+    }
+    if (clamped > 0) notes->push_back(std::to_string(clamped) + " waypoint(s) of the arc beyond the hand's reach held on its edge");
+    notes->push_back("pulled along the arc " + std::to_string(static_cast<int>(std::lround(best * 180 / M_PI))) +
+                     " degrees to the goal marker and " + std::to_string(past * 100).substr(0, 4) + " cm past it, in " +
+                     std::to_string(n) + " steps");
+  }
+  return steps;
+}
+
 Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv, const Lexicon& lex,
                 const PlannerSettings& settings) {
   Candidate c;
@@ -377,6 +709,34 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
   for (size_t i = 0; i < ex.plan.steps.size(); ++i) {
     const PlanStep& s = ex.plan.steps[i];
     if (!s.entity.empty() && !unplaceable(i) && !nv.Has(s.entity)) return refuse("the scene has no '" + s.entity + "'");
+  }
+
+  // an antonym of a push (the example's hand behind its part's centre, Lead) whose mirrored
+  // approach passes the fingers through the scene's geometry where the example's own approach
+  // went clear: the hand would have to be inside the part (no hand gets behind a closed
+  // drawer's front). Refused here; a pull is composed instead (PlanByAnalogy, ComposePull)
+  ContactRun run;
+  if (antonym && FindContactRun(ex.plan.steps, ev, &run) && ev.ArticulationOf(run.entity).kind == Articulation::Kind::kJoint &&
+      nv.ArticulationOf(run.entity).kind == Articulation::Kind::kJoint && !ApproachMeets(ex.plan.steps, run.first, run.entity, ev)) {
+    const double sign = Dot(RunMotion(run, ev), ev.MotionDirection(run.entity)) >= 0 ? 1 : -1;
+    std::vector<PlanStep> mirrored;  // the approach, mirrored as below
+    for (size_t i = 0; i < run.first; ++i) {
+      PlanStep n = ex.plan.steps[i];
+      if (!n.entity.empty() && ev.ArticulationOf(n.entity).kind == Articulation::Kind::kJoint) {
+        FrameMap f;
+        f.from = ev.BodyPose(ev.ArticulationOf(n.entity).body).quat;
+        f.to = nv.BodyPose(nv.ArticulationOf(n.entity).body).quat;
+        f.mirror = true;
+        f.motion = nv.MotionDirection(n.entity);
+        n.offset = f.Apply(n.offset);
+      }
+      mirrored.push_back(n);
+    }
+    if (Lead(run, ev) < -kLead && ApproachMeets(mirrored, run.first, run.entity, nv)) {
+      c.pull_entity = run.entity;
+      c.pull_motion = Scale(nv.MotionDirection(run.entity), -sign);
+      return refuse("mirrored, its approach to '" + run.entity + "' runs the fingers into the scene where the example's went clear");
+    }
   }
 
   // the plan's first entity that moves the given way, if any: its free object (for goal-direction
@@ -557,7 +917,46 @@ Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& sc
   for (const Candidate& c : candidates) {
     if (c.refusal.empty() && (best == nullptr || c.score > best->score)) best = &c;
   }
+  MotionPlan composed;
+  std::vector<std::string> compose_notes;
+  std::string compose_head, compose_why;
   if (best == nullptr) {
+    // a pull no example about the object makes: the approach and engagement of an example that
+    // pulls some part away from its body, the motion along this part's own articulation
+    std::vector<std::pair<double, const PlanExample*>> hooks;  // examples whose hand pulled a part, the clearest first
+    for (const PlanExample& ex : examples) {
+      SceneView ev(ex.scene);
+      ContactRun run;
+      if (!FindContactRun(ex.plan.steps, ev, &run) || ev.ArticulationOf(run.entity).kind != Articulation::Kind::kJoint) continue;
+      const double lead = Lead(run, ev);
+      if (lead > kLead) hooks.emplace_back(lead, &ex);
+    }
+    std::stable_sort(hooks.begin(), hooks.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const Candidate& c : candidates) {
+      if (c.pull_entity.empty() || !composed.steps.empty()) continue;
+      for (const auto& [lead, ex] : hooks) {
+        SceneView ev(ex->scene);
+        ContactRun run;
+        FindContactRun(ex->plan.steps, ev, &run);
+        std::vector<std::string> notes;
+        auto steps = ComposePull(*ex, run, ev, c.pull_entity, c.pull_motion, nv, &notes);
+        if (!steps.ok()) {
+          compose_why += "\n  " + ex->task.name + " (pulls '" + run.entity + "'): " + steps.status().message();
+          continue;
+        }
+        composed.steps = std::move(*steps);
+        compose_head = "composed from few-shot example '" + ex->task.name + "' (\"" + ex->task.instruction +
+                       "\"): no example about the " + target.object + " moves '" + c.pull_entity + "' this way ('" +
+                       c.example->task.name + "' pushes it the other way, from a side this scene fills); the approach and "
+                       "engagement of '" + ex->task.name + "' (its hand, as it began to move '" + run.entity + "', was " +
+                       std::to_string(lead * 100).substr(0, 3) +
+                       " cm ahead of its part's centre: it drew the part after it), carried in the frames the two motions set";
+        compose_notes.insert(compose_notes.end(), notes.begin(), notes.end());
+        break;
+      }
+    }
+  }
+  if (best == nullptr && composed.steps.empty()) {
     std::string why;
     for (const Candidate& c : candidates) {
       if (c.refusal.find("it is about") == 0) continue;
@@ -567,14 +966,17 @@ Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& sc
     for (const PlanExample& ex : examples) known += (known.empty() ? "" : ", ") + ex.task.name;
     return InvalidArgumentError("no few-shot example applies to '" + target.action + " the " + target.object + "' in scene '" +
                                 scene.name + "'" + (why.empty() ? " (none is about the " + target.object + ")" : ":" + why) +
+                                (compose_why.empty() ? "" : "\n  and no pull could be composed:" + compose_why) +
                                 "\n  examples: " + known);
   }
-  MotionPlan plan = best->plan;
-  std::vector<std::string> notes = best->notes;
+  MotionPlan plan = best != nullptr ? best->plan : composed;
+  std::vector<std::string> notes = best != nullptr ? best->notes : compose_notes;
   PullApproachesIntoReach(&plan, nv, settings, &notes);
   plan.task = prompt.task.empty() ? prompt.instruction : prompt.task;
-  std::string rationale = "adapted from few-shot example '" + best->example->task.name + "' (\"" +
-                          best->example->task.instruction + "\", score " + std::to_string(best->score).substr(0, 4) + ")";
+  std::string rationale = best == nullptr ? compose_head
+                                          : "adapted from few-shot example '" + best->example->task.name + "' (\"" +
+                                                best->example->task.instruction + "\", score " +
+                                                std::to_string(best->score).substr(0, 4) + ")";
   for (const std::string& n : notes) rationale += "; " + n;
   plan.rationale = rationale;
   DEMOGEN_RETURN_IF_ERROR(CheckReachable(plan, nv, settings));

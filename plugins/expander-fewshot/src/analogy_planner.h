@@ -14,11 +14,17 @@
 //     moves (all free or all in contact) whose straight path meets one of its scene's
 //     free-standing slabs (demogen/kinematics.h StandingSlabs) is a detour; where the straight
 //     path from where the run starts to where it ends meets no slab of the new scene, the
-//     detour's waypoints are dropped. Clearance waypoints over a slab (free moves) or around
-//     it (moves in contact) are added when the new scene has slabs and the example's had none.
+//     detour's waypoints are dropped. Clearance waypoints over a slab (free moves and pushes,
+//     which then come down behind it to the push's height) or around it (an object slid along
+//     the table) are added when the new scene has slabs and the example's had none.
 //   - reach: an approach (a free move on the way to another step) beyond the hand's reach by
 //     more than the reach margin is pulled onto the edge of it; every other target at plan
 //     time must lie inside the hand's reach (within the margin), or the plan is refused.
+//   - a pull no example makes: an antonym of a push whose mirrored approach would pass the
+//     fingers through the scene (the hand inside the part) is refused; the planner then
+//     composes the pull from an example that pulls some part (its approach and engagement,
+//     carried in the frames the two motions set and moved until the fingers fit and catch the
+//     part) and the entity's own slide or arc to the goal marker (README, rule 6).
 // When no rule covers a difference the planner says so instead of guessing.
 #pragma once
 

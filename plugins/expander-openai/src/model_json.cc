@@ -55,17 +55,6 @@ const char* JointTypeName(JointType type) {
   return "unknown";
 }
 
-// half extents of a geom in its own frame
-Vec3 HalfExtents(const Geom& g) {
-  switch (g.type) {
-    case GeomType::kBox: return g.size;
-    case GeomType::kSphere: return {g.size[0], g.size[0], g.size[0]};
-    case GeomType::kCylinder: return {g.size[0], g.size[0], g.size[1]};
-    case GeomType::kCapsule: return {g.size[0], g.size[0], g.size[1] + g.size[0]};
-  }
-  return g.size;
-}
-
 std::string TypeName(const json& v) { return v.type_name(); }
 
 // a required or optional array of strings; `non_empty`: the array must hold one or more

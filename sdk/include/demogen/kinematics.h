@@ -135,12 +135,26 @@ struct WorldBox {
   Vec3 hi{0, 0, 0};
 };
 
-/// The axis-aligned world box around box geom `g` of a body at world pose `body`.
+/// A geom's half extents in its own frame: a box's sizes; a sphere's radius on every axis; a
+/// cylinder's or capsule's radius across its z axis and its half length (a capsule's plus its
+/// radius) along it.
+inline Vec3 HalfExtents(const Geom& g) {
+  switch (g.type) {
+    case GeomType::kBox: return g.size;
+    case GeomType::kSphere: return {g.size[0], g.size[0], g.size[0]};
+    case GeomType::kCylinder: return {g.size[0], g.size[0], g.size[1]};
+    case GeomType::kCapsule: return {g.size[0], g.size[0], g.size[1] + g.size[0]};
+  }
+  return g.size;
+}
+
+/// The axis-aligned world box around geom `g` (any type, HalfExtents) of a body at world pose `body`.
 inline WorldBox BoundingBox(const Pose& body, const Geom& g) {
   const Pose gp = Compose(body, g.pose);
+  const Vec3 h = HalfExtents(g);
   WorldBox box{{1e9, 1e9, 1e9}, {-1e9, -1e9, -1e9}};
   for (int corner = 0; corner < 8; ++corner) {
-    const Vec3 local{(corner & 1 ? 1 : -1) * g.size[0], (corner & 2 ? 1 : -1) * g.size[1], (corner & 4 ? 1 : -1) * g.size[2]};
+    const Vec3 local{(corner & 1 ? 1 : -1) * h[0], (corner & 2 ? 1 : -1) * h[1], (corner & 4 ? 1 : -1) * h[2]};
     const Vec3 w = Transform(gp, local);
     for (size_t k = 0; k < 3; ++k) {
       box.lo[k] = std::min(box.lo[k], w[k]);
