@@ -165,8 +165,8 @@ struct Candidate {
   std::string refusal;  // non-empty: why it does not apply
   std::vector<std::string> notes;
   MotionPlan plan;
-  // set when the example was refused because, mirrored, its contact would pull its entity
-  // away from the part's body from inside it: the entity and the way it must move here
+  // set when the example (a push) was refused because its mirrored approach passes through
+  // the scene: the entity it moved and the way that entity must move here (a pull to compose)
   std::string pull_entity;
   Vec3 pull_motion{0, 0, 0};
 };
@@ -357,11 +357,11 @@ std::vector<Detour> DetoursOf(const std::vector<PlanStep>& steps, const SceneVie
 // ---- pulling a part away from its body (geometry only) ----
 
 constexpr double kCatchLength = 0.06;  // a finger moving this far along a pull must meet the part
-constexpr double kFitStep = 0.002;     // search step, and the largest shift, of the engagement
-constexpr double kFitRange = 0.06;
+constexpr double kFitStep = 0.002;     // search step of the engagement's shift along the pull
+constexpr double kFitRange = 0.06;     // and its largest shift
 constexpr double kFitMargin = 0.003;   // free space kept around the fingers
-constexpr double kArcStep = 0.26;
-constexpr double kLead = 0.01;         // a hand this far ahead of its part's centre, along the motion, pulls it      // radians between waypoints along a hinge's arc (15 degrees)
+constexpr double kArcStep = 0.26;      // radians between waypoints along a hinge's arc (15 degrees)
+constexpr double kLead = 0.01;         // a hand this far ahead of its part's centre, along the motion, pulls it
 
 /// Where the hand is before each step of `steps` in scene `v` (at[i]), and after the last (at[n]).
 std::vector<Vec3> HandPath(const std::vector<PlanStep>& steps, const SceneView& v) {
@@ -627,7 +627,11 @@ Expected<std::vector<PlanStep>> ComposePull(const PlanExample& ex, const Contact
     const double travel = Dot(Sub(goal, at), to.x);
     if (travel <= 0) return InvalidArgumentError("the goal marker is not along the pull of '" + entity + "'");
     double length = travel + past;
-    if (j.limited) length = std::min(length, std::max(travel, Dot(Scale(Rotate(f.quat, j.axis), (j.upper - j.initial) >= -(j.lower - j.initial) ? j.upper - j.initial : j.lower - j.initial), to.x)));
+    if (j.limited) {
+      // the slide's room left in the pull's direction
+      const double room = Dot(Rotate(f.quat, j.axis), to.x) >= 0 ? j.upper - j.initial : j.initial - j.lower;
+      length = std::min(length, std::max(travel, room));
+    }
     while (length - kFitStep > travel && !reachable(Add(p, Scale(to.x, length)))) length -= kFitStep;
     past = length - travel;
     pull_to(Add(p, Scale(to.x, length)), length, true);
