@@ -492,38 +492,32 @@ TEST_F(FewShotTest, APullNoExampleMakesIsComposedFromAnotherPartsPullAlongThePar
   EXPECT_NEAR(mirrored->steps[2].offset[1], -0.1, 1e-9);
 }
 
-TEST_F(FewShotTest, AWallTheExampleLackedIsClimbedByAPushAndGoneAroundByASlide) {
-  // the example, in a scene without a slab, comes in low 25 cm in front of the marker and pushes
-  // into it; in a scene with a slab between, the push goes over the slab and comes down behind it
-  // to the push's height (a part beyond a wall is pressed level, not landed on)
+TEST_F(FewShotTest, AWallTheExampleLackedIsClimbedByAFreeMoveAndGoneAroundInContact) {
+  // the example, in a scene without a slab, comes in low 25 cm in front of the marker and then
+  // moves in contact into it; in a scene with a slab between, the move in contact keeps its
+  // height and goes round the slab's nearer end, a free move climbs over the slab
   PlanStep push = MoveTo("beacon", {0, 0.02, -0.05});
   push.primitive = "push";
   LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.25, -0.05}), push});
   auto p = expander_->Expand("reach the beacon");
   ASSERT_TRUE(p.ok()) << p.status().ToString();
   const Scene walled = MarkerScene(true);
-  auto plan = expander_->Plan(*p, walled);
-  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
-  ASSERT_EQ(plan->steps.size(), 5u) << plan->rationale;
-  EXPECT_EQ(plan->steps[1].purpose, "clear the wall");
-  EXPECT_EQ(plan->steps[2].purpose, "clear the wall");
-  EXPECT_EQ(plan->steps[3].purpose, "come down behind the wall");
-  const double wall_top = 0.06 + 0.06, wall_back = 0.72 + 0.01;
-  EXPECT_GT(plan->steps[2].offset[2], wall_top);                    // over the slab
-  EXPECT_GT(plan->steps[3].offset[1], wall_back);                   // behind it
-  EXPECT_NEAR(plan->steps[3].offset[2], 0.1 - 0.05, 1e-9);          // at the push's height
-  EXPECT_EQ(plan->steps[4].primitive, "push");
-  EXPECT_THAT(plan->rationale, HasSubstr("one behind it at the push's height"));
+  auto round = expander_->Plan(*p, walled);
+  ASSERT_TRUE(round.ok()) << round.status().ToString();
+  ASSERT_EQ(round->steps.size(), 4u) << round->rationale;
+  EXPECT_EQ(round->steps[1].purpose, "go around the wall");
+  EXPECT_GT(std::abs(round->steps[1].offset[0]), 0.12);      // beyond the slab's end
+  EXPECT_NEAR(round->steps[1].offset[2], 0.1 - 0.05, 1e-9);  // at the hand's height
+  EXPECT_GT(round->steps[2].offset[1], 0.72 + 0.01);         // past the slab
+  EXPECT_EQ(round->steps[3].primitive, "push");
 
-  // an object slid along the table keeps its height and goes round the slab's nearer end
-  push.primitive = "slide";
-  LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.25, -0.05}), push});
-  auto slid = expander_->Plan(*p, walled);
-  ASSERT_TRUE(slid.ok()) << slid.status().ToString();
-  ASSERT_EQ(slid->steps.size(), 4u) << slid->rationale;
-  EXPECT_EQ(slid->steps[1].purpose, "go around the wall");
-  EXPECT_GT(std::abs(slid->steps[1].offset[0]), 0.12);              // beyond the slab's end
-  EXPECT_NEAR(slid->steps[1].offset[2], 0.1 - 0.05, 1e-9);
+  LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.25, -0.05}), MoveTo("beacon", {0, 0.02, -0.05})});
+  auto over = expander_->Plan(*p, walled);
+  ASSERT_TRUE(over.ok()) << over.status().ToString();
+  ASSERT_EQ(over->steps.size(), 4u) << over->rationale;
+  EXPECT_EQ(over->steps[1].purpose, "clear the wall");
+  EXPECT_GT(over->steps[2].offset[2], 0.06 + 0.06);          // over the slab's top
+  EXPECT_THAT(over->rationale, HasSubstr("added two waypoints over the wall"));
 }
 
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {

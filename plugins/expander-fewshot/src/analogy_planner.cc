@@ -263,8 +263,8 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
       a.entity = b.entity = wall_entity;
       a.tolerance = b.tolerance = std::max(step.tolerance, 0.02);
       a.max_steps = b.max_steps = std::min(step.max_steps, kWaypointSteps);
-      if (step.primitive == "slide") {
-        // carrying an object along the table: keep the height and go round the nearer end of the wall
+      if (IsContact(step)) {
+        // in contact: keep the height and go round the nearer end of the wall
         double mid_x = (prev[0] + target[0]) / 2;
         double end_x = (mid_x - lo[0] < hi[0] - mid_x) ? lo[0] - side_x - 0.05 : hi[0] + side_x + 0.05;
         a.offset = {end_x, prev[1], prev[2]};
@@ -278,18 +278,6 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
         b.offset = {target[0], far_y, std::max(z, target[2])};
         a.purpose = b.purpose = "clear the wall";
         notes->push_back("added two waypoints over the wall at z = " + std::to_string(z).substr(0, 5));
-        if (IsContact(step) && target[2] < b.offset[2]) {
-          // a push toward a part beyond the wall: come down behind the wall first, so the push
-          // runs level into the part instead of landing on top of it
-          PlanStep c = b;
-          c.offset = {target[0], far_y, target[2]};
-          c.purpose = "come down behind the wall";
-          out.push_back(a);
-          out.push_back(b);
-          out.push_back(c);
-          notes->push_back("and one behind it at the push's height");
-          break;
-        }
       }
       out.push_back(a);
       out.push_back(b);

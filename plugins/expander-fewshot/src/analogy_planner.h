@@ -14,9 +14,8 @@
 //     moves (all free or all in contact) whose straight path meets one of its scene's
 //     free-standing slabs (demogen/kinematics.h StandingSlabs) is a detour; where the straight
 //     path from where the run starts to where it ends meets no slab of the new scene, the
-//     detour's waypoints are dropped. Clearance waypoints over a slab (free moves and pushes,
-//     which then come down behind it to the push's height) or around it (an object slid along
-//     the table) are added when the new scene has slabs and the example's had none.
+//     detour's waypoints are dropped. Clearance waypoints over a slab (free moves) or around
+//     it (moves in contact) are added when the new scene has slabs and the example's had none.
 //   - reach: an approach (a free move on the way to another step) beyond the hand's reach by
 //     more than the reach margin is pulled onto the edge of it; every other target at plan
 //     time must lie inside the hand's reach (within the margin), or the plan is refused.
