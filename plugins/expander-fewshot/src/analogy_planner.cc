@@ -383,17 +383,22 @@ bool FindContactRun(const std::vector<PlanStep>& steps, const SceneView& v, Cont
   return true;
 }
 
+/// Is body `i` the body `part` or one under it (any body when `part` < 0)?
+bool InPart(const Scene& scene, size_t i, int part) {
+  if (part < 0) return true;
+  for (int b = static_cast<int>(i); b >= 0; b = FindBody(scene, scene.bodies[static_cast<size_t>(b)].parent)) {
+    if (b == part) return true;
+  }
+  return false;
+}
+
 /// The world boxes of the colliding geoms of body `body` and every body under it; of every body
 /// of the scene when `body` < 0.
 std::vector<WorldBox> PartBoxes(const SceneView& v, int body) {
   const Scene& scene = v.scene();
   std::vector<WorldBox> boxes;
   for (size_t i = 0; i < scene.bodies.size(); ++i) {
-    bool under = body < 0;
-    for (int b = static_cast<int>(i); b >= 0 && !under; b = FindBody(scene, scene.bodies[static_cast<size_t>(b)].parent)) {
-      under = b == body;
-    }
-    if (!under) continue;
+    if (!InPart(scene, i, body)) continue;
     for (const Geom& g : scene.bodies[i].geoms) {
       if (g.collide) boxes.push_back(BoundingBox(v.BodyPose(static_cast<int>(i)), g));
     }
@@ -473,8 +478,7 @@ bool ApproachMeets(const std::vector<PlanStep>& steps, size_t first, const std::
   std::vector<WorldBox> everything, others;
   const Scene& scene = v.scene();
   for (size_t b = 0; b < scene.bodies.size(); ++b) {
-    bool in_part = false;
-    for (int k = static_cast<int>(b); k >= 0 && !in_part; k = FindBody(scene, scene.bodies[static_cast<size_t>(k)].parent)) in_part = k == part;
+    const bool in_part = InPart(scene, b, part);
     for (const Geom& g : scene.bodies[b].geoms) {
       if (!g.collide) continue;
       everything.push_back(BoundingBox(v.BodyPose(static_cast<int>(b)), g));
@@ -498,9 +502,7 @@ Vec3 PartCentre(const SceneView& v, int body) {
   Vec3 sum{0, 0, 0};
   double total = 0;
   for (size_t i = 0; i < scene.bodies.size(); ++i) {
-    bool under = false;
-    for (int b = static_cast<int>(i); b >= 0 && !under; b = FindBody(scene, scene.bodies[static_cast<size_t>(b)].parent)) under = b == body;
-    if (!under) continue;
+    if (!InPart(scene, i, body)) continue;
     for (const Geom& g : scene.bodies[i].geoms) {
       if (!g.collide) continue;
       const Vec3 h = HalfExtents(g);
@@ -703,34 +705,6 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
     if (!s.entity.empty() && !unplaceable(i) && !nv.Has(s.entity)) return refuse("the scene has no '" + s.entity + "'");
   }
 
-  // an antonym of a push (the example's hand behind its part's centre, Lead) whose mirrored
-  // approach passes the fingers through the scene's geometry where the example's own approach
-  // went clear: the hand would have to be inside the part (no hand gets behind a closed
-  // drawer's front). Refused here; a pull is composed instead (PlanByAnalogy, ComposePull)
-  ContactRun run;
-  if (antonym && FindContactRun(ex.plan.steps, ev, &run) && ev.ArticulationOf(run.entity).kind == Articulation::Kind::kJoint &&
-      nv.ArticulationOf(run.entity).kind == Articulation::Kind::kJoint && !ApproachMeets(ex.plan.steps, run.first, run.entity, ev)) {
-    const double sign = Dot(RunMotion(run, ev), ev.MotionDirection(run.entity)) >= 0 ? 1 : -1;
-    std::vector<PlanStep> mirrored;  // the approach, mirrored as below
-    for (size_t i = 0; i < run.first; ++i) {
-      PlanStep n = ex.plan.steps[i];
-      if (!n.entity.empty() && ev.ArticulationOf(n.entity).kind == Articulation::Kind::kJoint) {
-        FrameMap f;
-        f.from = ev.BodyPose(ev.ArticulationOf(n.entity).body).quat;
-        f.to = nv.BodyPose(nv.ArticulationOf(n.entity).body).quat;
-        f.mirror = true;
-        f.motion = nv.MotionDirection(n.entity);
-        n.offset = f.Apply(n.offset);
-      }
-      mirrored.push_back(n);
-    }
-    if (Lead(run, ev) < -kLead && ApproachMeets(mirrored, run.first, run.entity, nv)) {
-      c.pull_entity = run.entity;
-      c.pull_motion = Scale(nv.MotionDirection(run.entity), -sign);
-      return refuse("mirrored, its approach to '" + run.entity + "' runs the fingers into the scene where the example's went clear");
-    }
-  }
-
   // the plan's first entity that moves the given way, if any: its free object (for goal-direction
   // frames) and its articulated part (steps relative to a fixed point, the goal marker, are
   // carried in that articulation's frame at the point)
@@ -794,6 +768,20 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
       n.offset = f.Apply(s.offset);
     }
     adapted.push_back(n);
+  }
+
+  // an antonym of a push (the example's hand behind its part's centre, Lead) whose mirrored
+  // approach passes the fingers through the scene's geometry where the example's own approach
+  // went clear: the hand would have to be inside the part (no hand gets behind a closed
+  // drawer's front). Refused here; a pull is composed instead (PlanByAnalogy, ComposePull)
+  ContactRun run;
+  if (antonym && FindContactRun(ex.plan.steps, ev, &run) && ev.ArticulationOf(run.entity).kind == Articulation::Kind::kJoint &&
+      nv.ArticulationOf(run.entity).kind == Articulation::Kind::kJoint && Lead(run, ev) < -kLead &&
+      !ApproachMeets(ex.plan.steps, run.first, run.entity, ev) && ApproachMeets(adapted, run.first, run.entity, nv)) {
+    const double sign = Dot(RunMotion(run, ev), ev.MotionDirection(run.entity)) >= 0 ? 1 : -1;
+    c.pull_entity = run.entity;
+    c.pull_motion = Scale(nv.MotionDirection(run.entity), -sign);
+    return refuse("mirrored, its approach to '" + run.entity + "' runs the fingers into the scene where the example's went clear");
   }
 
   // a detour of the example whose straight path meets no slab here is dropped: the hand goes
@@ -915,21 +903,24 @@ Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& sc
   if (best == nullptr) {
     // a pull no example about the object makes: the approach and engagement of an example that
     // pulls some part away from its body, the motion along this part's own articulation
-    std::vector<std::pair<double, const PlanExample*>> hooks;  // examples whose hand pulled a part, the clearest first
+    struct Hook {
+      double lead;
+      const PlanExample* ex;
+      ContactRun run;
+    };
+    std::vector<Hook> hooks;  // examples whose hand pulled a part, the clearest first
     for (const PlanExample& ex : examples) {
       SceneView ev(ex.scene);
       ContactRun run;
       if (!FindContactRun(ex.plan.steps, ev, &run) || ev.ArticulationOf(run.entity).kind != Articulation::Kind::kJoint) continue;
       const double lead = Lead(run, ev);
-      if (lead > kLead) hooks.emplace_back(lead, &ex);
+      if (lead > kLead) hooks.push_back({lead, &ex, run});
     }
-    std::stable_sort(hooks.begin(), hooks.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::stable_sort(hooks.begin(), hooks.end(), [](const Hook& a, const Hook& b) { return a.lead > b.lead; });
     for (const Candidate& c : candidates) {
       if (c.pull_entity.empty() || !composed.steps.empty()) continue;
-      for (const auto& [lead, ex] : hooks) {
+      for (const auto& [lead, ex, run] : hooks) {
         SceneView ev(ex->scene);
-        ContactRun run;
-        FindContactRun(ex->plan.steps, ev, &run);
         std::vector<std::string> notes;
         auto steps = ComposePull(*ex, run, ev, c.pull_entity, c.pull_motion, nv, &notes);
         if (!steps.ok()) {
