@@ -310,6 +310,47 @@ TEST(GeneratorRenderTest, OracleFlagRecordsOneActionPerExecutedStepThatReplays) 
   EXPECT_EQ(sim->Read()->hand, final_hand);
 }
 
+TEST(GeneratorRenderTest, EpsilonNoiseReplacesSomeActionsAndTheControllerStillEndsAtTheGoal) {
+  auto clean = MakeGenerator("record_oracle_actions = true");
+  auto noisy = MakeGenerator("record_oracle_actions = true\nepsilon = 0.3");
+  auto sim = MakeSimulator();
+  ASSERT_TRUE(clean && noisy && sim);
+  GenerateRequest request = RequestFor("reach", 1, sim.get(), ReachPlan());
+  auto a = clean->Generate(request);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  auto b = noisy->Generate(request);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  const Vec3 final_hand = sim->Read()->hand;
+  json meta_a = Meta(*a), meta_b = Meta(*b);
+  EXPECT_EQ(meta_a["noisy_steps"], 0);
+  const int executed = meta_b["executed_steps"], drawn = meta_b["noisy_steps"];
+  EXPECT_GT(drawn, 0);
+  EXPECT_LT(drawn, executed);
+  EXPECT_DOUBLE_EQ(meta_b["epsilon"].get<double>(), 0.3);
+  EXPECT_EQ(meta_b["plan_steps"][0]["status"], "completed") << "the tracking controller corrects the random steps";
+
+  // a drawn step moves the fingers too (the tracking action holds the plan's -1); every action in range
+  int finger_draws = 0;
+  for (const auto& act : meta_b["oracle_actions"]) {
+    for (double v : act) EXPECT_LE(std::abs(v), 1.0);
+    finger_draws += act[3].get<double>() != -1.0;
+  }
+  EXPECT_EQ(finger_draws, drawn);
+  EXPECT_NE(meta_a["oracle_actions"], meta_b["oracle_actions"]);
+
+  // the noisy actions replay to the same hand; the same request draws the same noise
+  auto task = Suite().Find("reach");
+  ASSERT_TRUE(task.ok());
+  auto env = core::tasks::TaskEnv::Create(*sim, **task);
+  ASSERT_TRUE(env.ok()) << env.status().ToString();
+  ASSERT_TRUE(env->Reset(1).ok());
+  for (const auto& act : meta_b["oracle_actions"]) ASSERT_TRUE(env->Step(act.get<std::vector<double>>()).ok());
+  EXPECT_EQ(sim->Read()->hand, final_hand);
+  auto again = noisy->Generate(request);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->metadata_json, b->metadata_json);
+}
+
 TEST(GeneratorRenderTest, StepBudgetCutsTheRunAndIsReported) {
   auto gen = MakeGenerator("step_budget = 10");
   auto sim = MakeSimulator();

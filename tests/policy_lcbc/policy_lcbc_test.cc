@@ -558,12 +558,40 @@ TEST_F(PolicyLcbcTest, BadCallsAndTrainingData) {
 }
 
 TEST_F(PolicyLcbcTest, RefusesBadShapes) {
-  for (const char* toml : {"action_bins = 1\n", "model_dim = 30\nheads = 4\n", "conv_channels = []\n"}) {
+  for (const char* toml : {"action_bins = 1\n", "model_dim = 30\nheads = 4\n", "conv_channels = []\n",
+                           "image_size = 16\naugment_shift = 8\n"}) {
     auto config = Config::Parse(toml);
     ASSERT_TRUE(config.ok());
     auto p = core::CreatePlugin<PolicyLearner>(registry_, *info_, *config, std::make_shared<QuietHost>());
     EXPECT_FALSE(p.ok()) << toml;
   }
+}
+
+TEST_F(PolicyLcbcTest, ShiftAugmentationStillLearnsTheTaskAndChangesTraining) {
+  // frames moved by up to 2 of 32 pixels each time a batch reads them: the square's side of the
+  // frame (and the instruction) still decide the action
+  const std::string toml = std::string(kSmall) + "epochs = 25\nbatch_size = 32\nlearning_rate = 0.002\n";
+  auto shifted = Make(toml + "augment_shift = 2\n");
+  ASSERT_TRUE(shifted);
+  EpisodeList demos = MakeEpisodes(200, 4, 1);
+  RecordingMonitor monitor;
+  ASSERT_TRUE(shifted->Train(demos, nullptr, monitor).ok());
+  auto [sides, heights] = Accuracy(*shifted, 0, 0.3);
+  EXPECT_GT(sides, 0.95) << "fraction of held-out steps with the x direction and the gripper right";
+  EXPECT_GT(heights, 0.7) << "fraction of held-out steps with the y action within 0.3";
+
+  // the shift is drawn per batch from the seed: the same seed trains the same weights, and
+  // the shifted frames train other weights than the unmoved ones
+  auto actions = [&](const std::string& extra) {
+    auto policy = Make(std::string(kSmall) + "epochs = 2\nbatch_size = 8\n" + extra);
+    RecordingMonitor m;
+    EXPECT_TRUE(policy->Train(MakeEpisodes(6, 5, 12), nullptr, m).ok());
+    EXPECT_TRUE(policy->BeginEpisode(kToward).ok());
+    return *policy->Act(ObservationOf(demos.episodes()[0], 0));
+  };
+  const Action a = actions("augment_shift = 3\n");
+  EXPECT_EQ(a, actions("augment_shift = 3\n"));
+  EXPECT_NE(a, actions(""));
 }
 
 TEST_F(PolicyLcbcTest, DeterministicGivenSeed) {

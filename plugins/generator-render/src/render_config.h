@@ -13,6 +13,7 @@ struct RenderGeneratorConfig {
   double pose_hand_radius = 0.018;
   double pose_finger_radius = 0.008;
   bool record_oracle_actions = false;
+  double epsilon = 0.0;
 
   template <typename Archive>
   void Serialize(Archive* a) {
@@ -31,6 +32,12 @@ struct RenderGeneratorConfig {
              Range{0.001, 0.2});
     a->Visit(DEMOGEN_NVP(pose_finger_radius),
              "radius of the finger strokes and tips of the pose video in metres", Range{0.001, 0.2});
+    a->Visit(DEMOGEN_NVP(epsilon),
+             "the data-collection noise of `demogen collect` (collect.epsilon), in the generated demo: "
+             "at each control step, with this probability, the tracking action is replaced by a uniform "
+             "draw in [-1, 1]^4 (hand and fingers; the controller corrects from where that leaves the "
+             "hand), drawn from a stream seeded by the request's seed; 0 = the plan tracked exactly",
+             Range{0, 1});
     a->Visit(DEMOGEN_NVP(record_oracle_actions),
              "ORACLE ABLATIONS ONLY: write the executed actions [dx, dy, dz, grip] into the "
              "metadata under \"oracle_actions\" and the true hand position and gripper openness "

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -205,8 +206,11 @@ class RenderGenerator final : public VideoGenerator {
     // the plan, step by step, under the total budget
     nlohmann::ordered_json steps_json = nlohmann::ordered_json::array();
     std::vector<std::array<double, 4>> actions;
-    int executed = 0;
+    int executed = 0, noisy = 0;
     bool budget_exhausted = false;
+    // the noise's stream, independent of the layout's (as the experts' noise in demogen collect)
+    std::mt19937_64 noise_rng(request.seed ^ 0x9e3779b97f4a7c15ULL);
+    std::uniform_real_distribution<double> unit(0.0, 1.0), draw(-1.0, 1.0);
     for (size_t i = 0; i < request.plan.steps.size(); ++i) {
       const PlanStep& step = request.plan.steps[i];
       const PlanPrimitive& primitive = *FindPlanPrimitive(step.primitive);
@@ -237,8 +241,12 @@ class RenderGenerator final : public VideoGenerator {
           for (int k = 0; k < 3 && !hold; ++k) {
             action[k] = std::clamp(step.gain * (target[k] - readout.hand[k]), -1.0, 1.0);
           }
+          if (config_.epsilon > 0 && unit(noise_rng) < config_.epsilon) {
+            for (double& a : action) a = draw(noise_rng);
+            ++noisy;
+          }
           mocap = AdvanceMocap(mocap, {action[0], action[1], action[2]}, gripper);
-          Status stepped = sim.Step(Control{mocap, grip});
+          Status stepped = sim.Step(Control{mocap, action[3]});
           if (!stepped.ok()) return stepped.WithPrefix(StepName(i, step) + ", control step " + std::to_string(executed + 1));
           ++executed;
           ++taken;
@@ -265,6 +273,8 @@ class RenderGenerator final : public VideoGenerator {
                                    {"executed_steps", executed},
                                    {"step_budget", config_.step_budget},
                                    {"budget_exhausted", budget_exhausted},
+                                   {"epsilon", config_.epsilon},
+                                   {"noisy_steps", noisy},
                                    {"plan_steps", steps_json},
                                    {"control_rate_hz", control_hz},
                                    {"full_rate", config_.full_rate},

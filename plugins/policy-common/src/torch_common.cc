@@ -28,6 +28,21 @@ at::Tensor DecodeActions(const at::Tensor& outputs, int64_t bins) {
   return best * (2.0 / static_cast<double>(bins - 1)) - 1.0;
 }
 
+at::Tensor RandomShift(const at::Tensor& images, int64_t pad, std::mt19937_64& rng) {
+  at::Tensor floats = images.to(at::kFloat);
+  if (pad <= 0) return floats;
+  const int64_t height = images.size(2), width = images.size(3);
+  at::Tensor padded = at::replication_pad2d(floats, {pad, pad, pad, pad});
+  std::uniform_int_distribution<int64_t> offset(0, 2 * pad);
+  std::vector<at::Tensor> crops;
+  crops.reserve(static_cast<size_t>(images.size(0)));
+  for (int64_t i = 0; i < images.size(0); ++i) {
+    const int64_t dy = offset(rng), dx = offset(rng);
+    crops.push_back(padded[i].narrow(1, dy, height).narrow(2, dx, width));
+  }
+  return at::stack(crops);
+}
+
 int SetThreadsOnce(int threads) {
   static std::once_flag once;
   std::call_once(once, [threads] {

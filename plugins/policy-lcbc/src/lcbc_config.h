@@ -15,6 +15,7 @@ struct PolicyLcbcConfig {
   // observation
   std::string camera = "agentview";
   int image_size = 64;
+  int augment_shift = 0;
   bool use_state = false;
   int state_dims = 0;
   // network
@@ -47,6 +48,12 @@ struct PolicyLcbcConfig {
     a->Visit(DEMOGEN_NVP(image_size),
              "side in pixels of the square RGB input; every frame (training and Act) is resized to it, "
              "whatever its size", Range{8, 1024});
+    a->Visit(DEMOGEN_NVP(augment_shift),
+             "training only: each frame, once resized to image_size, is moved by a random whole number of "
+             "pixels in [-augment_shift, augment_shift] along each axis (edges repeated; the random-shift "
+             "augmentation of image RL and robomimic), drawn anew every time a batch uses it; Act and the "
+             "validation loss read frames unmoved; 0 = off; less than image_size / 2",
+             Range{0, 512});
     a->Visit(DEMOGEN_NVP(use_state),
              "also give the normalised 39-D state as one more token (LCBC is an image policy: false)");
     a->Visit(DEMOGEN_NVP(state_dims),

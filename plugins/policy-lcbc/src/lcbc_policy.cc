@@ -11,6 +11,7 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -65,6 +66,11 @@ class LcbcPolicy final : public PolicyLearner {
     if (config.model_dim % config.heads != 0) {
       return InvalidArgumentError("policy-lcbc: heads = " + std::to_string(config.heads) + " does not divide model_dim = " +
                                   std::to_string(config.model_dim));
+    }
+    if (2 * config.augment_shift >= config.image_size) {
+      return InvalidArgumentError("policy-lcbc: augment_shift = " + std::to_string(config.augment_shift) +
+                                  " moves a " + std::to_string(config.image_size) + "-pixel frame by half its side or more; "
+                                  "use less than image_size / 2 (e.g. 4 for 64), or 0 for no shift");
     }
     if (config.camera.empty()) return InvalidArgumentError("policy-lcbc: camera is empty; name the camera Act reads (\"agentview\")");
     if (config.device == "cuda" && !torch::cuda::is_available()) {
@@ -424,9 +430,13 @@ class LcbcPolicy final : public PolicyLearner {
     // summed loss (Evaluate) and reading chunks (ReadChunk, above)
     policy_common::TrainingLoop loop({"policy-lcbc", config_.epochs, batch, total, config_.report_every, config_.patience, config_.seed},
                                      *optimizer, monitor, host_.logger());
+    // the shift augmentation's own stream, so that augment_shift = 0 trains as before
+    std::mt19937_64 shift_rng(static_cast<uint64_t>(config_.seed) ^ 0x5851f42d4c957f2dull);
     auto loss = [&](const Chunk& chunk, const torch::Tensor& idx) {
       auto tokens = SelectRows(net->encoder().Encode(instructions), chunk.instruction.index_select(0, idx).to(device_));
-      auto images = chunk.images.index_select(0, idx).to(device_);
+      auto images = chunk.images.index_select(0, idx);
+      if (config_.augment_shift > 0) images = policy_common::RandomShift(images, config_.augment_shift, shift_rng);
+      images = images.to(device_);
       auto states = chunk.states.defined() ? chunk.states.index_select(0, idx).to(device_) : torch::Tensor();
       return policy_common::ActionLoss(net->forward(images, states, tokens), chunk.actions.index_select(0, idx).to(device_),
                                        h.action_bins);

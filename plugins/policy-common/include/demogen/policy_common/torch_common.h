@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <ATen/ATen.h>
@@ -20,6 +21,12 @@ at::Tensor DecodeActions(const at::Tensor& outputs, int64_t bins);
 
 /// Per-dimension bin indices of actions in [-1, 1], flattened: [B * action_dim].
 at::Tensor BinIndices(const at::Tensor& actions, int64_t bins);
+
+/// Random-shift augmentation of images [B, C, H, W] (any dtype; the result is float): each
+/// image padded by `pad` pixels on every side with its edge pixels repeated, then cropped back
+/// to H x W at an offset drawn from `rng`, uniformly in [0, 2 * pad] along each axis, so its
+/// content moves by up to `pad` pixels either way. pad 0 returns `images` as float, unmoved.
+at::Tensor RandomShift(const at::Tensor& images, int64_t pad, std::mt19937_64& rng);
 
 /// Sets libtorch's intra-op and inter-op threads and OpenBLAS's threads (to 1) the first time
 /// it is called in the process; later calls change nothing. Returns the intra-op threads in
