@@ -594,6 +594,50 @@ TEST_F(PolicyLcbcTest, ShiftAugmentationStillLearnsTheTaskAndChangesTraining) {
   EXPECT_NE(a, actions(""));
 }
 
+TEST_F(PolicyLcbcTest, ChunkedActionsLearnTheTaskAndActAveragesTheChunksCoveringAStep) {
+  // each frame predicts its action and the next three (chunk_size 4); Act averages the
+  // predictions made for the current step by this and the three previous frames
+  const std::string toml = std::string(kSmall) + "epochs = 25\nbatch_size = 32\nlearning_rate = 0.002\nchunk_size = 4\n";
+  auto chunked = Make(toml);
+  ASSERT_TRUE(chunked);
+  EpisodeList demos = MakeEpisodes(200, 4, 1);
+  RecordingMonitor monitor;
+  ASSERT_TRUE(chunked->Train(demos, nullptr, monitor).ok());
+  auto [sides, heights] = Accuracy(*chunked, 0, 0.3);
+  EXPECT_GT(sides, 0.95) << "fraction of held-out steps with the x direction and the gripper right";
+  EXPECT_GT(heights, 0.7) << "fraction of held-out steps with the y action within 0.3";
+
+  // the second step of an episode averages two predictions: it differs from the same frame's
+  // own prediction, which is what a new episode's first step gives again
+  const Episode& e = demos.episodes()[0];
+  auto step = [&](size_t t) { return *chunked->Act(ObservationOf(e, t)); };
+  ASSERT_TRUE(chunked->BeginEpisode(kToward).ok());
+  step(0);
+  const Action second = step(1);
+  ASSERT_TRUE(chunked->BeginEpisode(kToward).ok());
+  const Action alone = step(1);
+  EXPECT_NE(second, alone);
+  ASSERT_TRUE(chunked->BeginEpisode(kToward).ok());
+  EXPECT_EQ(step(1), alone) << "BeginEpisode forgets the previous episode's chunks";
+
+  // the checkpoint keeps the chunk: a loaded copy acts the same, another chunk_size is refused
+  std::string path = TempDir() + "/chunked";
+  ASSERT_TRUE(chunked->Save(path).ok());
+  auto loaded = Make("image_size = 32\nchunk_size = 4\n");
+  ASSERT_TRUE(loaded);
+  Status s = loaded->Load(path);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_TRUE(chunked->BeginEpisode(kAway).ok());
+  ASSERT_TRUE(loaded->BeginEpisode(kAway).ok());
+  for (size_t t = 0; t < e.actions.size(); ++t) EXPECT_EQ(*chunked->Act(ObservationOf(e, t)), *loaded->Act(ObservationOf(e, t)));
+  auto single = Make("image_size = 32\n");
+  s = single->Load(path);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr(path));
+  EXPECT_THAT(s.message(), HasSubstr("chunk_size = 4"));
+  EXPECT_THAT(s.message(), HasSubstr("chunk_size = 1"));
+}
+
 TEST_F(PolicyLcbcTest, DeterministicGivenSeed) {
   EpisodeList demos = MakeEpisodes(6, 5, 12);
   auto train = [&](int seed) {

@@ -28,6 +28,7 @@ Status WriteHeader(const std::string& dir, const CheckpointHeader& h) {
                               {"feedforward_dim", h.feedforward_dim},
                               {"action_dim", h.action_dim},
                               {"action_bins", h.action_bins},
+                              {"chunk_size", h.chunk_size},
                               {"trained_steps", h.trained_steps},
                               {"best_val_loss", h.best_val_loss}};
   return policy_common::WriteCheckpointHeader("policy-lcbc", dir, kHeaderFile, j);
@@ -59,6 +60,7 @@ Expected<CheckpointHeader> ReadHeader(const std::string& dir) {
     h.feedforward_dim = j.at("feedforward_dim").get<int64_t>();
     h.action_dim = j.at("action_dim").get<int64_t>();
     h.action_bins = j.at("action_bins").get<int64_t>();
+    h.chunk_size = j.value("chunk_size", int64_t{1});
     h.trained_steps = j.value("trained_steps", int64_t{0});
     h.best_val_loss = j.value("best_val_loss", -1.0);
   } catch (const std::exception& e) {
@@ -76,6 +78,7 @@ Expected<CheckpointHeader> ReadHeader(const std::string& dir) {
     if (c <= 0) return bad("a convolution of " + std::to_string(c) + " channels");
   }
   if (h.action_bins < 0 || h.action_bins == 1) return bad("action_bins = " + std::to_string(h.action_bins));
+  if (h.chunk_size < 1) return bad("chunk_size = " + std::to_string(h.chunk_size));
   if (h.use_state != (h.state_dim > 0)) return bad("use_state and state_dim disagree");
   if (static_cast<int64_t>(h.state_mean.size()) != h.state_dim || static_cast<int64_t>(h.state_std.size()) != h.state_dim) {
     return bad("normalisation of " + std::to_string(h.state_mean.size()) + "/" + std::to_string(h.state_std.size()) +

@@ -42,6 +42,7 @@ struct CheckpointHeader {
   // outputs
   int64_t action_dim = 0;
   int64_t action_bins = 0;
+  int64_t chunk_size = 1;  // actions predicted per frame (action chunking); 1 in checkpoints without the key
   // training
   int64_t trained_steps = 0;
   double best_val_loss = -1;  // -1: trained without validation

@@ -27,6 +27,8 @@ struct PolicyLcbcConfig {
   int max_words = 16;
   double dropout = 0.0;
   int action_bins = 0;
+  int chunk_size = 1;
+  double ensemble_decay = 0.01;
   // training
   double learning_rate = 5e-4;
   double weight_decay = 0.0;
@@ -78,6 +80,16 @@ struct PolicyLcbcConfig {
              "dimensions is classified into N uniform bins over [-1, 1] with cross-entropy and decoded to "
              "the bin centre (the paper's baselines: 256, the authors' code: 3)",
              Range{0, 4096});
+    a->Visit(DEMOGEN_NVP(chunk_size),
+             "action chunking (ACT): the head predicts the actions of this many control steps from each "
+             "frame, trained on the episode's next chunk_size actions (the last one repeated past the "
+             "end); Act averages, for the current step, every prediction made in the last chunk_size "
+             "steps (temporal ensembling, weights by ensemble_decay); 1 = one action per frame, as without "
+             "the key", Range{1, 256});
+    a->Visit(DEMOGEN_NVP(ensemble_decay),
+             "with chunk_size > 1: the temporal ensemble weighs the predictions for a step, oldest first "
+             "(i = 0), by exp(-ensemble_decay * i), ACT's m (0.01 there); 0 = their plain mean, larger "
+             "trusts the older predictions more", Range{0, 10});
     a->Visit(DEMOGEN_NVP(learning_rate), "Adam learning rate", Range{1e-7, 1.0});
     a->Visit(DEMOGEN_NVP(weight_decay), "decoupled weight decay (AdamW); 0 = plain Adam", Range{0, 1});
     a->Visit(DEMOGEN_NVP(batch_size), "frame-action pairs per optimiser step", Range{1, 1 << 20});

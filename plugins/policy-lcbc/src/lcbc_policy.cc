@@ -8,6 +8,7 @@
 // with a JSON header (shape, vocabulary, image size, normalisation) and the weights.
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -49,7 +50,7 @@ std::string StateWanted(size_t dims, bool leading) {
 struct Chunk {
   torch::Tensor images;       // [N, 3, S, S] uint8
   torch::Tensor states;       // [N, state_dim] float, normalised (undefined without use_state)
-  torch::Tensor actions;      // [N, 4] float
+  torch::Tensor actions;      // [N, 4 * chunk_size] float: the pair's action and the next ones
   torch::Tensor instruction;  // [N] int64
   int64_t size = 0;
 };
@@ -99,6 +100,8 @@ class LcbcPolicy final : public PolicyLearner {
     instruction_ = instruction;
     begun_ = true;
     episode_tokens_ = InstructionTokens{};
+    predictions_.clear();
+    step_ = 0;
     return OkStatus();
   }
 
@@ -142,9 +145,7 @@ class LcbcPolicy final : public PolicyLearner {
       auto outputs = net_->forward(images, states, episode_tokens_);
       auto action = policy_common::DecodeActions(outputs, header_.action_bins).to(torch::kCPU).contiguous();
       const float* a = action.data_ptr<float>();
-      Action out(static_cast<size_t>(kActionDim));
-      for (int64_t k = 0; k < kActionDim; ++k) out[k] = std::clamp(static_cast<double>(a[k]), -1.0, 1.0);
-      return out;
+      return Ensemble(std::vector<float>(a, a + kActionDim * header_.chunk_size));
     } catch (const std::exception& e) {
       std::string what = e.what();
       return InternalError("policy-lcbc: inference failed: " + what.substr(0, what.find('\n')));
@@ -179,6 +180,9 @@ class LcbcPolicy final : public PolicyLearner {
     };
     if (h.action_bins != config_.action_bins) {
       return refuse("action_bins", std::to_string(h.action_bins), std::to_string(config_.action_bins));
+    }
+    if (h.chunk_size != config_.chunk_size) {
+      return refuse("chunk_size", std::to_string(h.chunk_size), std::to_string(config_.chunk_size));
     }
     if (h.image_size != config_.image_size) {
       return refuse("image_size", std::to_string(h.image_size), std::to_string(config_.image_size));
@@ -219,6 +223,7 @@ class LcbcPolicy final : public PolicyLearner {
     }
     header_ = std::move(h);
     episode_tokens_ = InstructionTokens{};
+    predictions_.clear();
     return OkStatus();
   }
 
@@ -234,6 +239,27 @@ class LcbcPolicy final : public PolicyLearner {
     return policy_lcbc::StateWanted(static_cast<size_t>(header_.state_dim), header_.state_leading);
   }
 
+  // the action of the current step from this step's chunk and the chunks of the steps before
+  // it that still cover it (temporal ensembling, oldest first weighted exp(-decay * i)); with
+  // chunk_size 1 the prediction itself
+  Action Ensemble(std::vector<float> chunk) {
+    const int64_t k = header_.chunk_size;
+    predictions_.emplace_back(step_, std::move(chunk));
+    while (step_ - predictions_.front().first >= k) predictions_.pop_front();
+    Action out(static_cast<size_t>(kActionDim), 0.0);
+    double total = 0;
+    int64_t i = 0;
+    for (const auto& [start, p] : predictions_) {
+      const double w = std::exp(-config_.ensemble_decay * static_cast<double>(i++));
+      const int64_t offset = (step_ - start) * kActionDim;
+      for (int64_t d = 0; d < kActionDim; ++d) out[d] += w * p[offset + d];
+      total += w;
+    }
+    for (double& x : out) x = std::clamp(x / total, -1.0, 1.0);
+    ++step_;
+    return out;
+  }
+
   std::shared_ptr<LcbcNet> MakeNet(const CheckpointHeader& h, Vocabulary vocabulary) const {
     LcbcArchitecture a;
     a.image_size = h.image_size;
@@ -244,7 +270,7 @@ class LcbcPolicy final : public PolicyLearner {
     a.feedforward_dim = h.feedforward_dim;
     a.max_words = h.max_words;
     a.state_dim = h.state_dim;
-    a.action_dim = h.action_dim;
+    a.action_dim = h.action_dim * h.chunk_size;
     a.action_bins = h.action_bins;
     a.dropout = config_.dropout;
     auto encoder = std::make_shared<WordTokenEncoder>(std::move(vocabulary), h.model_dim, h.max_words);
@@ -261,10 +287,11 @@ class LcbcPolicy final : public PolicyLearner {
     const int64_t side = header_.image_size, frame = 3 * side * side, sd = header_.state_dim;
     Chunk c;
     c.images = torch::empty({n, 3, side, side}, torch::kUInt8);
-    std::vector<float> states, actions;
+    const int64_t k = header_.chunk_size;
+    std::vector<float> states, actions, episode_actions;
     std::vector<int64_t> instruction;
     states.reserve(static_cast<size_t>(n * sd));
-    actions.reserve(static_cast<size_t>(n * kActionDim));
+    actions.reserve(static_cast<size_t>(n * kActionDim * k));
     uint8_t* pixels = c.images.data_ptr<uint8_t>();
     int64_t at = 0;
     for (const EpisodeRef& ref : episodes) {
@@ -286,6 +313,7 @@ class LcbcPolicy final : public PolicyLearner {
         return InvalidArgumentError("policy-lcbc: " + where + " has " + std::to_string(e.states.size()) + " states for " +
                                     std::to_string(e.actions.size()) + " actions");
       }
+      episode_actions.clear();
       for (size_t t = 0; t < e.actions.size(); ++t, ++at) {
         const std::string step = where + " step " + std::to_string(t);
         DEMOGEN_RETURN_IF_ERROR(policy_common::ResizeToPlanes(e.video.frames[t], static_cast<int>(side), pixels + at * frame,
@@ -297,7 +325,7 @@ class LcbcPolicy final : public PolicyLearner {
         }
         for (double x : a) {
           if (!std::isfinite(x)) return InvalidArgumentError("policy-lcbc: " + step + " has a non-finite action");
-          actions.push_back(static_cast<float>(x));
+          episode_actions.push_back(static_cast<float>(x));
         }
         if (sd > 0) {
           const auto& s = e.states[t];
@@ -312,9 +340,17 @@ class LcbcPolicy final : public PolicyLearner {
         }
         instruction.push_back(ref.instruction);
       }
+      // each pair's target: its action and the next chunk_size - 1 (the episode's last repeated)
+      const int64_t length = static_cast<int64_t>(e.actions.size());
+      for (int64_t t = 0; t < length; ++t) {
+        for (int64_t j = 0; j < k; ++j) {
+          const float* a = episode_actions.data() + std::min(t + j, length - 1) * kActionDim;
+          actions.insert(actions.end(), a, a + kActionDim);
+        }
+      }
     }
     c.size = n;
-    c.actions = torch::from_blob(actions.data(), {n, kActionDim}, torch::kFloat32).clone();
+    c.actions = torch::from_blob(actions.data(), {n, kActionDim * k}, torch::kFloat32).clone();
     c.instruction = torch::from_blob(instruction.data(), {n}, torch::kInt64).clone();
     if (sd > 0) c.states = torch::from_blob(states.data(), {n, sd}, torch::kFloat32).clone();
     return c;
@@ -395,6 +431,7 @@ class LcbcPolicy final : public PolicyLearner {
     h.feedforward_dim = config_.feedforward_dim;
     h.action_dim = kActionDim;
     h.action_bins = config_.action_bins;
+    h.chunk_size = config_.chunk_size;
     if (config_.use_state) {
       DEMOGEN_RETURN_IF_ERROR(StateStatistics(demos, train, &h));
     }
@@ -461,6 +498,8 @@ class LcbcPolicy final : public PolicyLearner {
   std::string instruction_;  // of the current episode
   bool begun_ = false;
   InstructionTokens episode_tokens_;  // of instruction_ by net_, once computed
+  std::deque<std::pair<int64_t, std::vector<float>>> predictions_;  // (step, chunk) still covering the current step
+  int64_t step_ = 0;                                                // of the current episode
 };
 
 }  // namespace
