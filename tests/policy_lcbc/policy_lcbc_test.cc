@@ -638,6 +638,43 @@ TEST_F(PolicyLcbcTest, ChunkedActionsLearnTheTaskAndActAveragesTheChunksCovering
   EXPECT_THAT(s.message(), HasSubstr("chunk_size = 1"));
 }
 
+TEST_F(PolicyLcbcTest, FilmConditionedConvolutionsLearnTheTaskAndRoundTrip) {
+  // the instruction scales and shifts the convolutions' channels: the task, whose action the
+  // instruction flips, is still learned, training differs from the unconditioned network, and
+  // a checkpoint brings the FiLM layers back (the checkpoint's shape decides, as for the others)
+  const std::string toml = std::string(kSmall) + "epochs = 25\nbatch_size = 32\nlearning_rate = 0.002\nfilm = true\n";
+  auto film = Make(toml);
+  ASSERT_TRUE(film);
+  EpisodeList demos = MakeEpisodes(200, 4, 1);
+  RecordingMonitor monitor;
+  ASSERT_TRUE(film->Train(demos, nullptr, monitor).ok());
+  auto [sides, heights] = Accuracy(*film, 0, 0.3);
+  EXPECT_GT(sides, 0.95) << "fraction of held-out steps with the x direction and the gripper right";
+  EXPECT_GT(heights, 0.7) << "fraction of held-out steps with the y action within 0.3";
+
+  std::string path = TempDir() + "/film";
+  ASSERT_TRUE(film->Save(path).ok());
+  auto loaded = Make("image_size = 32\n");
+  ASSERT_TRUE(loaded);
+  Status s = loaded->Load(path);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  const Episode& e = demos.episodes()[1];
+  for (const char* instruction : {kToward, kAway}) {
+    ASSERT_TRUE(film->BeginEpisode(instruction).ok());
+    ASSERT_TRUE(loaded->BeginEpisode(instruction).ok());
+    for (size_t t = 0; t < e.actions.size(); ++t) EXPECT_EQ(*film->Act(ObservationOf(e, t)), *loaded->Act(ObservationOf(e, t)));
+  }
+
+  auto actions = [&](const std::string& extra) {
+    auto policy = Make(std::string(kSmall) + "epochs = 2\nbatch_size = 8\n" + extra);
+    RecordingMonitor m;
+    EXPECT_TRUE(policy->Train(MakeEpisodes(6, 5, 12), nullptr, m).ok());
+    EXPECT_TRUE(policy->BeginEpisode(kToward).ok());
+    return *policy->Act(ObservationOf(demos.episodes()[0], 0));
+  };
+  EXPECT_NE(actions("film = true\n"), actions(""));
+}
+
 TEST_F(PolicyLcbcTest, DeterministicGivenSeed) {
   EpisodeList demos = MakeEpisodes(6, 5, 12);
   auto train = [&](int seed) {

@@ -25,6 +25,7 @@ struct PolicyLcbcConfig {
   int heads = 4;
   int feedforward_dim = 128;
   int max_words = 16;
+  bool film = false;
   double dropout = 0.0;
   int action_bins = 0;
   int chunk_size = 1;
@@ -73,6 +74,11 @@ struct PolicyLcbcConfig {
     a->Visit(DEMOGEN_NVP(heads), "attention heads (must divide model_dim)", Range{1, 64});
     a->Visit(DEMOGEN_NVP(feedforward_dim), "hidden width of each encoder layer's feed-forward block", Range{1, 65536});
     a->Visit(DEMOGEN_NVP(max_words), "instruction tokens kept (the first max_words words)", Range{1, 512});
+    a->Visit(DEMOGEN_NVP(film),
+             "FiLM language conditioning of the image encoder (BC-Z, RT-1): every convolution's channels "
+             "are scaled and shifted by a linear function of the instruction's mean word token, so the "
+             "frame is read differently under different instructions; false = the instruction reaches "
+             "the image only through the transformer's attention");
     a->Visit(DEMOGEN_NVP(dropout),
              "dropout inside the encoder layers; 0 keeps training deterministic given the seed", Range{0, 0.9});
     a->Visit(DEMOGEN_NVP(action_bins),

@@ -49,11 +49,13 @@ LcbcNet::LcbcNet(const LcbcArchitecture& architecture, std::shared_ptr<Instructi
   cnn_ = torch::nn::Sequential();
   int64_t channels = 5;
   for (int64_t c : a.conv_channels) {
-    cnn_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, c, 3).stride(2).padding(1)));
+    convs_.emplace_back(torch::nn::Conv2dOptions(channels, c, 3).stride(2).padding(1));
+    cnn_->push_back(convs_.back());
     cnn_->push_back(torch::nn::ReLU());
     channels = c;
   }
-  cnn_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, a.model_dim, 1)));
+  projection_ = torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, a.model_dim, 1));
+  cnn_->push_back(projection_);
   cnn_ = register_module("cnn", cnn_);
   cell_position_ = register_parameter("cell_position", torch::zeros({a.grid() * a.grid(), a.model_dim}));
   action_token_ = register_parameter("action_token", torch::zeros({1, 1, a.model_dim}));
@@ -65,6 +67,29 @@ LcbcNet::LcbcNet(const LcbcArchitecture& architecture, std::shared_ptr<Instructi
   fusion_ = register_module("fusion", torch::nn::TransformerEncoder(layer, a.layers));
   head_norm_ = register_module("head_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({a.model_dim})));
   head_ = register_module("head", torch::nn::Linear(a.model_dim, a.outputs()));
+  // registered last, so that without FiLM the parameters (and their seeded initial values) are
+  // exactly those of a network without the option
+  if (a.film) {
+    film_ = torch::nn::ModuleList();
+    for (int64_t c : a.conv_channels) film_->push_back(torch::nn::Linear(a.model_dim, 2 * c));
+    film_ = register_module("film", film_);
+  }
+}
+
+// FiLM (Perez et al. 2018; BC-Z's and RT-1's language conditioning of the image encoder): each
+// convolution's output channels are scaled by 1 + gamma and shifted by beta, both linear in the
+// mean of the instruction's known word tokens; zero-initialised, so training starts from the
+// unconditioned encoder
+torch::Tensor LcbcNet::ConditionedFeatures(torch::Tensor x, const InstructionTokens& instruction) {
+  auto known = instruction.padding.logical_not().to(torch::kFloat32).unsqueeze(2);  // [B, W, 1]
+  auto pooled = (instruction.embeddings * known).sum(1) / known.sum(1).clamp_min(1.0);
+  for (size_t l = 0; l < convs_.size(); ++l) {
+    auto modulation = film_[l]->as<torch::nn::Linear>()->forward(pooled);  // [B, 2C]
+    const int64_t c = modulation.size(1) / 2;
+    auto gamma = modulation.narrow(1, 0, c).unsqueeze(2).unsqueeze(3), beta = modulation.narrow(1, c, c).unsqueeze(2).unsqueeze(3);
+    x = torch::relu(convs_[l]->forward(x) * (1 + gamma) + beta);
+  }
+  return projection_->forward(x);
 }
 
 torch::Tensor LcbcNet::forward(const torch::Tensor& images, const torch::Tensor& states, const InstructionTokens& instruction) {
@@ -78,7 +103,8 @@ torch::Tensor LcbcNet::forward(const torch::Tensor& images, const torch::Tensor&
                     .expand({batch, 2, side, side});
   auto x = torch::cat({images.to(torch::kFloat32).mul(2.0 / 255.0).sub(1.0), coords}, 1);
   // -> cell tokens [B, cells, D]
-  auto cells = cnn_->forward(x).flatten(2).transpose(1, 2) + cell_position_.unsqueeze(0);
+  auto features = architecture_.film ? ConditionedFeatures(x, instruction) : cnn_->forward(x);
+  auto cells = features.flatten(2).transpose(1, 2) + cell_position_.unsqueeze(0);
   // [action token, cells, words, state]
   std::vector<torch::Tensor> tokens = {action_token_.expand({batch, 1, architecture_.model_dim}), cells, instruction.embeddings};
   auto keep = torch::zeros({batch, 1 + cells.size(1)}, torch::TensorOptions().dtype(torch::kBool).device(images.device()));
@@ -108,7 +134,9 @@ void InitParameters(torch::nn::Module& module, uint64_t seed) {
       return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
     };
     auto values = torch::empty(p.sizes(), torch::kFloat32);
-    if (name.find("norm") != std::string::npos) {
+    if (name.rfind("film.", 0) == 0) {
+      values.zero_();  // FiLM starts as the identity
+    } else if (name.find("norm") != std::string::npos) {
       values.fill_(ends_with("weight") ? 1.0 : 0.0);
     } else if (ends_with("in_proj_bias") || ends_with("out_proj.bias")) {
       values.zero_();

@@ -27,6 +27,7 @@ struct LcbcArchitecture {
   int64_t state_dim = 0;  // 0: no state token
   int64_t action_dim = 4;
   int64_t action_bins = 0;  // 0 = continuous
+  bool film = false;        // the instruction scales and shifts every convolution's channels
   double dropout = 0.0;
   /// side of the last feature map: image_size halved (rounding up) once per convolution
   int64_t grid() const;
@@ -83,6 +84,8 @@ class LcbcNet final : public torch::nn::Module {
   const LcbcArchitecture& architecture() const { return architecture_; }
 
  private:
+  torch::Tensor ConditionedFeatures(torch::Tensor x, const InstructionTokens& instruction);
+
   LcbcArchitecture architecture_;
   std::shared_ptr<InstructionEncoder> encoder_;
   torch::nn::Sequential cnn_{nullptr};
@@ -91,6 +94,9 @@ class LcbcNet final : public torch::nn::Module {
   torch::nn::TransformerEncoder fusion_{nullptr};
   torch::nn::LayerNorm head_norm_{nullptr};
   torch::nn::Linear head_{nullptr};
+  std::vector<torch::nn::Conv2d> convs_;  // the 3x3 convolutions of cnn_ (FiLM runs them one by one)
+  torch::nn::Conv2d projection_{nullptr};  // cnn_'s last, 1x1
+  torch::nn::ModuleList film_{nullptr};    // with film: per convolution, pooled instruction -> [scale, shift]
 };
 
 /// Rows `index` [B] of per-instruction tokens (Encode of every distinct instruction once).
