@@ -196,6 +196,29 @@ class PolicyLcbcTest : public ::testing::Test {
     return {static_cast<double>(sides) / all, static_cast<double>(heights) / all};
   }
 
+  // a policy trained with `extra` config on `demos` of the synthetic task (25 epochs), checked
+  // to have learned it
+  std::shared_ptr<PolicyLearner> LearnedTheTask(const std::string& extra, const EpisodeList& demos) {
+    auto policy = Make(std::string(kSmall) + "epochs = 25\nbatch_size = 32\nlearning_rate = 0.002\n" + extra);
+    if (!policy) return nullptr;
+    RecordingMonitor monitor;
+    Status s = policy->Train(demos, nullptr, monitor);
+    EXPECT_TRUE(s.ok()) << s.ToString();
+    auto [sides, heights] = Accuracy(*policy, 0, 0.3);
+    EXPECT_GT(sides, 0.95) << "fraction of held-out steps with the x direction and the gripper right";
+    EXPECT_GT(heights, 0.7) << "fraction of held-out steps with the y action within 0.3";
+    return policy;
+  }
+
+  // the action "toward" at `e`'s first frame of a policy trained for 2 epochs with `extra` config
+  Action BrieflyTrainedAction(const std::string& extra, const Episode& e) {
+    auto policy = Make(std::string(kSmall) + "epochs = 2\nbatch_size = 8\n" + extra);
+    RecordingMonitor monitor;
+    EXPECT_TRUE(policy->Train(MakeEpisodes(6, 5, 12), nullptr, monitor).ok());
+    EXPECT_TRUE(policy->BeginEpisode(kToward).ok());
+    return *policy->Act(ObservationOf(e, 0));
+  }
+
   core::PluginRegistry registry_;
   const core::PluginInfo* info_ = nullptr;
   std::string dir_;
@@ -570,42 +593,23 @@ TEST_F(PolicyLcbcTest, RefusesBadShapes) {
 TEST_F(PolicyLcbcTest, ShiftAugmentationStillLearnsTheTaskAndChangesTraining) {
   // frames moved by up to 2 of 32 pixels each time a batch reads them: the square's side of the
   // frame (and the instruction) still decide the action
-  const std::string toml = std::string(kSmall) + "epochs = 25\nbatch_size = 32\nlearning_rate = 0.002\n";
-  auto shifted = Make(toml + "augment_shift = 2\n");
-  ASSERT_TRUE(shifted);
   EpisodeList demos = MakeEpisodes(200, 4, 1);
-  RecordingMonitor monitor;
-  ASSERT_TRUE(shifted->Train(demos, nullptr, monitor).ok());
-  auto [sides, heights] = Accuracy(*shifted, 0, 0.3);
-  EXPECT_GT(sides, 0.95) << "fraction of held-out steps with the x direction and the gripper right";
-  EXPECT_GT(heights, 0.7) << "fraction of held-out steps with the y action within 0.3";
+  ASSERT_TRUE(LearnedTheTask("augment_shift = 2\n", demos));
 
   // the shift is drawn per batch from the seed: the same seed trains the same weights, and
   // the shifted frames train other weights than the unmoved ones
-  auto actions = [&](const std::string& extra) {
-    auto policy = Make(std::string(kSmall) + "epochs = 2\nbatch_size = 8\n" + extra);
-    RecordingMonitor m;
-    EXPECT_TRUE(policy->Train(MakeEpisodes(6, 5, 12), nullptr, m).ok());
-    EXPECT_TRUE(policy->BeginEpisode(kToward).ok());
-    return *policy->Act(ObservationOf(demos.episodes()[0], 0));
-  };
-  const Action a = actions("augment_shift = 3\n");
-  EXPECT_EQ(a, actions("augment_shift = 3\n"));
-  EXPECT_NE(a, actions(""));
+  const Episode& e = demos.episodes()[0];
+  const Action a = BrieflyTrainedAction("augment_shift = 3\n", e);
+  EXPECT_EQ(a, BrieflyTrainedAction("augment_shift = 3\n", e));
+  EXPECT_NE(a, BrieflyTrainedAction("", e));
 }
 
 TEST_F(PolicyLcbcTest, ChunkedActionsLearnTheTaskAndActAveragesTheChunksCoveringAStep) {
   // each frame predicts its action and the next three (chunk_size 4); Act averages the
   // predictions made for the current step by this and the three previous frames
-  const std::string toml = std::string(kSmall) + "epochs = 25\nbatch_size = 32\nlearning_rate = 0.002\nchunk_size = 4\n";
-  auto chunked = Make(toml);
-  ASSERT_TRUE(chunked);
   EpisodeList demos = MakeEpisodes(200, 4, 1);
-  RecordingMonitor monitor;
-  ASSERT_TRUE(chunked->Train(demos, nullptr, monitor).ok());
-  auto [sides, heights] = Accuracy(*chunked, 0, 0.3);
-  EXPECT_GT(sides, 0.95) << "fraction of held-out steps with the x direction and the gripper right";
-  EXPECT_GT(heights, 0.7) << "fraction of held-out steps with the y action within 0.3";
+  auto chunked = LearnedTheTask("chunk_size = 4\n", demos);
+  ASSERT_TRUE(chunked);
 
   // the second step of an episode averages two predictions: it differs from the same frame's
   // own prediction, which is what a new episode's first step gives again
@@ -642,15 +646,9 @@ TEST_F(PolicyLcbcTest, FilmConditionedConvolutionsLearnTheTaskAndRoundTrip) {
   // the instruction scales and shifts the convolutions' channels: the task, whose action the
   // instruction flips, is still learned, training differs from the unconditioned network, and
   // a checkpoint brings the FiLM layers back (the checkpoint's shape decides, as for the others)
-  const std::string toml = std::string(kSmall) + "epochs = 25\nbatch_size = 32\nlearning_rate = 0.002\nfilm = true\n";
-  auto film = Make(toml);
-  ASSERT_TRUE(film);
   EpisodeList demos = MakeEpisodes(200, 4, 1);
-  RecordingMonitor monitor;
-  ASSERT_TRUE(film->Train(demos, nullptr, monitor).ok());
-  auto [sides, heights] = Accuracy(*film, 0, 0.3);
-  EXPECT_GT(sides, 0.95) << "fraction of held-out steps with the x direction and the gripper right";
-  EXPECT_GT(heights, 0.7) << "fraction of held-out steps with the y action within 0.3";
+  auto film = LearnedTheTask("film = true\n", demos);
+  ASSERT_TRUE(film);
 
   std::string path = TempDir() + "/film";
   ASSERT_TRUE(film->Save(path).ok());
@@ -665,14 +663,7 @@ TEST_F(PolicyLcbcTest, FilmConditionedConvolutionsLearnTheTaskAndRoundTrip) {
     for (size_t t = 0; t < e.actions.size(); ++t) EXPECT_EQ(*film->Act(ObservationOf(e, t)), *loaded->Act(ObservationOf(e, t)));
   }
 
-  auto actions = [&](const std::string& extra) {
-    auto policy = Make(std::string(kSmall) + "epochs = 2\nbatch_size = 8\n" + extra);
-    RecordingMonitor m;
-    EXPECT_TRUE(policy->Train(MakeEpisodes(6, 5, 12), nullptr, m).ok());
-    EXPECT_TRUE(policy->BeginEpisode(kToward).ok());
-    return *policy->Act(ObservationOf(demos.episodes()[0], 0));
-  };
-  EXPECT_NE(actions("film = true\n"), actions(""));
+  EXPECT_NE(BrieflyTrainedAction("film = true\n", demos.episodes()[0]), BrieflyTrainedAction("", demos.episodes()[0]));
 }
 
 TEST_F(PolicyLcbcTest, DeterministicGivenSeed) {
