@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(demogen VERSION 0.3.0 DESCRIPTION "Teach a robot a novel skill from one sentence" LANGUAGES C CXX)
+project(demogen VERSION 0.4.0 DESCRIPTION "Teach a robot a novel skill from one sentence" LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -205,4 +205,35 @@ set -e
 [ "$code3" -eq 2 ] && grep -q "names 'drawer-close' twice" "$work/bad3.log" || { echo "exit $code3"; cat "$work/bad3.log"; exit 1; }
 [ "$code4" -eq 2 ] && grep -q "episodez" "$work/bad4.log" || { echo "exit $code4"; cat "$work/bad4.log"; exit 1; }
 [ ! -e "$work/cache3" ] || { echo "a stage ran although a later stage's config was invalid"; ls "$work/cache3"; exit 1; }
+# 7. a state policy: refused before any stage while it would train on labelled videos (labeler-pose
+# labels the hand, not the 39-D state); generated = false runs the experts-only baseline alone
+set +e
+"$demogen" experiment "$work/tiny-bc.toml" --set experiment.cache_dir="\"$work/cache-bc\"" --out "$work/bc1" > "$work/bc1.log" 2>&1
+code5=$?
+"$demogen" experiment "$work/tiny-bc.toml" --set experiment.generated=false --set experiment.baseline=false \
+  --set experiment.cache_dir="\"$work/cache-bc\"" --out "$work/bc2" > "$work/bc2.log" 2>&1
+code6=$?
+set -e
+[ "$code5" -eq 2 ] && grep -q "policy-bc learns from the simulator's observation vector" "$work/bc1.log" &&
+  grep -q "labeler-pose does not label it" "$work/bc1.log" && grep -q "experiment.generated = false" "$work/bc1.log" ||
+  { echo "exit $code5"; cat "$work/bc1.log"; exit 1; }
+[ "$code6" -eq 2 ] && grep -q "leave nothing to train" "$work/bc2.log" || { echo "exit $code6"; cat "$work/bc2.log"; exit 1; }
+[ ! -e "$work/cache-bc" ] || { echo "a stage ran although the experiment was refused"; ls "$work/cache-bc"; exit 1; }
+"$demogen" experiment "$work/tiny-bc.toml" --set experiment.generated=false --out "$work/bc3" > "$work/bc3.log" 2>&1 ||
+  { cat "$work/bc3.log"; exit 1; }
+grep -q "zero-shot drawer-close: experts only" "$work/bc3.log" || { cat "$work/bc3.log"; exit 1; }
+grep -q "no generated demos (experiment.generated = false)" "$work/bc3/results.md" || { cat "$work/bc3/results.md"; exit 1; }
+"$python" - "$work/bc3" <<'PY'
+import json, sys
+d = sys.argv[1]
+r = json.load(open(d + "/results.json"))
+stages = json.load(open(d + "/stages.json"))
+assert [s["job"] for s in stages] == ["collect", "train", "eval", "eval"], [s["label"] for s in stages]
+(split,) = r["splits"]
+assert list(split["policies"]) == ["expert_only"] and split["generated"] == {} and split["labels"] == {}, split
+assert split["policies"]["expert_only"]["zero_shot"]["tasks"]["drawer-close"]["episodes"] == 3, split
+assert r["provenance"]["generated"] is False and "policy-bc" in r["provenance"]["policy"], r["provenance"]
+print("state policy: refused with generated demos, baseline alone OK")
+PY
+
 echo "experiment test OK"

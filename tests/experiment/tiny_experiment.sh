@@ -1,7 +1,8 @@
 # tiny_experiment.sh: sourced by the experiment tests (with $work and $source_dir set). Writes
 # $work/tiny.toml, an experiment of seconds (drawer-open's experts, drawer-close zero-shot, a
 # few steps of every learner, the labelled demos validated) with the learned labeler-pose, and $work/tiny-oracle.toml, the
-# same with the labeler-oracle ablation; both keep their runs and stage cache under $work.
+# same with the labeler-oracle ablation, and $work/tiny-bc.toml, the state policy policy-bc with
+# labeler-pose; all keep their runs and stage cache under $work.
 tiny_common() {
   cat <<TOML
 [engine]
@@ -42,3 +43,17 @@ TOML
   echo 'name = "tiny-oracle"'
   tiny_common
 } > "$work/tiny-oracle.toml"
+{
+  echo "extends = \"$source_dir/configs/experiments/base.toml\""
+  echo 'name = "tiny-bc"'
+  tiny_common | sed '/^\[policy_learner.config\]/,$d'
+  cat <<'TOML'
+[dynamics_labeler]
+plugin = "labeler-pose"
+[policy_learner]
+plugin = "policy-bc"
+[policy_learner.config]
+max_steps = 20
+threads = 1
+TOML
+} > "$work/tiny-bc.toml"

@@ -70,6 +70,8 @@ std::string FlagsText(uint64_t flags) {
   if (flags & DEMOGEN_PLUGIN_FLAG_THREAD_SAFE) names.emplace_back("thread-safe");
   if (flags & DEMOGEN_PLUGIN_FLAG_NEEDS_GPU) names.emplace_back("needs-gpu");
   if (flags & DEMOGEN_PLUGIN_FLAG_ORACLE) names.emplace_back("oracle");
+  if (flags & DEMOGEN_PLUGIN_FLAG_STATE_POLICY) names.emplace_back("state-policy");
+  if (flags & DEMOGEN_PLUGIN_FLAG_LABELS_STATE) names.emplace_back("labels-state");
   return names.empty() ? "-" : core::Join(names, ",");
 }
 

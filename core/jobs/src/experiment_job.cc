@@ -7,6 +7,7 @@
 //   4. label     each zero-shot task's generated frames with the trained labeler
 //   5. train     the configured policy (a) on the few-shot experts only (the paper's baseline,
 //                experiment.baseline) and (b) on the experts plus the labelled generated demos
+//                (experiment.generated; false skips 2-4 and (b))
 //   6. eval      each policy on the zero-shot tasks (and on the few-shot tasks)
 // Every stage is the engine's own job (`demogen run` of a stage config, in a child process),
 // so a stage is exactly what its verb does by hand.
@@ -141,6 +142,11 @@ min = 0.0
 [baseline]
 type = "bool"
 doc = "also train and evaluate the paper's baseline: the policy on the few-shot experts only"
+default = true
+
+[generated]
+type = "bool"
+doc = "generate, label and train on the zero-shot tasks' demos (the paper's pipeline); false: the experts-only baseline alone (no labeler, no generation; needs baseline = true), e.g. for a state policy no labeler can feed"
 default = true
 
 [evaluate_few_shot]
@@ -633,8 +639,26 @@ Status RunExperimentJob(JobContext& context) {
   const bool baseline = *section.GetBool("baseline");
   const bool evaluate_few_shot = *section.GetBool("evaluate_few_shot");
   const bool validate = *section.GetBool("validate");
+  const bool generate_demos = *section.GetBool("generated");
   const std::string labeler = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
-  const bool oracle = (config.plugins.at(std::string(DynamicsLabeler::kKind)).info->flags & DEMOGEN_PLUGIN_FLAG_ORACLE) != 0;
+  const uint64_t labeler_flags = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->flags;
+  const bool oracle = (labeler_flags & DEMOGEN_PLUGIN_FLAG_ORACLE) != 0;
+  const auto& policy_info = *config.plugins.at(std::string(PolicyLearner::kKind)).info;
+  if (!generate_demos && !baseline) {
+    return InvalidArgumentError("experiment: generated = false and baseline = false leave nothing to train. Fix: "
+                                "experiment.baseline = true (the experts-only baseline), or generated = true");
+  }
+  // before any stage runs: a state policy trains on the labelled demos' obs/state, which must be
+  // the whole observation vector; a labeler that reads video gives only what the frames show
+  if (generate_demos && (policy_info.flags & DEMOGEN_PLUGIN_FLAG_STATE_POLICY) != 0 &&
+      (labeler_flags & DEMOGEN_PLUGIN_FLAG_LABELS_STATE) == 0) {
+    return InvalidArgumentError(
+        "experiment: " + policy_info.name + " learns from the simulator's observation vector (obs/state), and " + labeler +
+        " does not label it from the generated videos (it does not declare DEMOGEN_PLUGIN_FLAG_LABELS_STATE: "
+        "`demogen plugins info " + labeler + "` says what its states hold), so training on the labelled demos "
+        "would fail after generation. Fix: an image policy (policy_learner.plugin = \"policy-lcbc\"), a labeler "
+        "that labels the whole state, or experiment.generated = false for the experts-only baseline alone");
+  }
   const auto& generator_keys = config.plugins.at("video_generator").info->schema.keys();
   const bool can_record = std::find(generator_keys.begin(), generator_keys.end(), "record_oracle_actions") != generator_keys.end();
   if (oracle && !can_record) {
@@ -706,7 +730,7 @@ Status RunExperimentJob(JobContext& context) {
     SetPath(&collect.doc, "collect.videos", false);
     const fs::path experts_dir = stages[add(std::move(collect), "collect")].dir / "datasets";
     std::vector<std::string> labeler_data = {experts_dir.string()};
-    if (const int64_t play = *section.GetInt("labeler_play"); play > 0) {
+    if (const int64_t play = *section.GetInt("labeler_play"); play > 0 && generate_demos) {
       Stage collect_play = BaseStage(config, "collect", {"simulator"});
       collect_play.label = tag + " · collect robot play in the few-shot scenes (" + split.few_label + ")";
       SetPath(&collect_play.doc, "collect.tasks", StringArray(split.few));
@@ -719,17 +743,20 @@ Status RunExperimentJob(JobContext& context) {
       labeler_data.push_back((stages[add(std::move(collect_play), "collect-play")].dir / "datasets").string());
     }
 
-    Stage train_labeler = BaseStage(config, "train", {std::string(DynamicsLabeler::kKind)});
-    train_labeler.label = tag + " · train " + labeler + " on the few-shot experts" +
-                          (labeler_data.size() > 1 ? " and robot play" : "");
-    SetPath(&train_labeler.doc, "train.datasets", StringArray(labeler_data));
-    SetPath(&train_labeler.doc, "train.tasks", StringArray(split.few));
-    SetPath(&train_labeler.doc, "train.zero_shot_tasks", StringArray(split.zero));
-    SetPath(&train_labeler.doc, "train.time_limit_s", *section.GetDouble("labeler_time_limit_s"));
-    const fs::path labeler_checkpoint = stages[add(std::move(train_labeler), "train-labeler")].dir / "checkpoint";
+    fs::path labeler_checkpoint;  // the baseline alone (generated = false): no labeler, no demos to label
+    if (generate_demos) {
+      Stage train_labeler = BaseStage(config, "train", {std::string(DynamicsLabeler::kKind)});
+      train_labeler.label = tag + " · train " + labeler + " on the few-shot experts" +
+                              (labeler_data.size() > 1 ? " and robot play" : "");
+      SetPath(&train_labeler.doc, "train.datasets", StringArray(labeler_data));
+      SetPath(&train_labeler.doc, "train.tasks", StringArray(split.few));
+      SetPath(&train_labeler.doc, "train.zero_shot_tasks", StringArray(split.zero));
+      SetPath(&train_labeler.doc, "train.time_limit_s", *section.GetDouble("labeler_time_limit_s"));
+      labeler_checkpoint = stages[add(std::move(train_labeler), "train-labeler")].dir / "checkpoint";
+    }
 
     std::vector<std::string> labelled;
-    for (const auto& task : split.zero) {
+    for (const auto& task : generate_demos ? split.zero : std::vector<std::string>{}) {
       const tasks::TaskDefinition* definition = *suite.Find(task);
       Stage generate = BaseStage(config, "generate", generate_kinds);
       generate.label = tag + " · generate " + task + " from \"" + definition->info.instruction + "\"";
@@ -774,7 +801,7 @@ Status RunExperimentJob(JobContext& context) {
     const std::string policy = config.plugins.at(std::string(PolicyLearner::kKind)).info->name;
     for (const char* trained_on : {kExpertOnly, kGenerated}) {
       const bool generated = std::string(trained_on) == kGenerated;
-      if (!generated && !baseline) continue;
+      if ((!generated && !baseline) || (generated && !generate_demos)) continue;
       Stage train = BaseStage(config, "train", {std::string(PolicyLearner::kKind)});
       train.label = tag + " · train " + policy + (generated ? " on experts + generated demos" : " on experts only");
       std::vector<std::string> datasets = {experts_dir.string()};
@@ -812,7 +839,7 @@ Status RunExperimentJob(JobContext& context) {
     if (!resolved.ok()) return resolved.status().WithPrefix("experiment: stage '" + stage.label + "'");
   }
   HostLog().Info("experiment: " + std::to_string(splits.size()) + " split(s), " + std::to_string(stages.size()) +
-                 " stages; labeler " + labeler + (oracle ? " (ORACLE ablation)" : "") + "; stage cache " + cache.string());
+                 " stages; " + (generate_demos ? "labeler " + labeler + (oracle ? " (ORACLE ablation)" : "") : std::string("the experts-only baseline alone")) + "; stage cache " + cache.string());
   double run_wall = 0;
   for (size_t i = 0; i < stages.size(); ++i) {
     DEMOGEN_RETURN_IF_ERROR(RunStage(&stages[i], i + 1, stages.size()));
@@ -838,15 +865,19 @@ Status RunExperimentJob(JobContext& context) {
       {"simulator", PluginLine(config, "simulator")},
       {"generate_simulator", generate_simulator.empty() ? simulator : generate_simulator},
       {"record_oracle_actions", record_oracle},
-      {"validate", validate}};
+      {"validate", validate},
+      {"generated", generate_demos}};
   std::string line = "labeler " + provenance["labeler"].get<std::string>() +
                      (oracle ? " (ORACLE ablation: not a learned labeler)" : " (learned)") + "; planner " +
                      expander.info->name + " " + expander.info->version + " shown the few-shot tasks' examples; generator " +
                      provenance["generator"].get<std::string>() +
                      (generate_simulator.empty() || generate_simulator == simulator ? "" : " in " + generate_simulator) + "; policy " + provenance["policy"].get<std::string>() +
                      "; simulator " + provenance["simulator"].get<std::string>() + "; " + std::to_string(experts) +
-                     " expert demos per few-shot task, " + std::to_string(demos) + " generated demos per zero-shot task (seeds " +
-                     std::to_string(generate_first_seed) + "..), " + std::to_string(eval_episodes) +
+                     " expert demos per few-shot task, " +
+                     (generate_demos ? std::to_string(demos) + " generated demos per zero-shot task (seeds " +
+                                           std::to_string(generate_first_seed) + "..), "
+                                     : std::string("no generated demos (experiment.generated = false), ")) +
+                     std::to_string(eval_episodes) +
                      " evaluation episodes per task (seeds " + std::to_string(eval_first_seed) + "..), " +
                      std::to_string(width) + "x" + std::to_string(height) + " frames; " +
                      (validate ? "labelled demos validated before training" : "no validation of the labelled demos");
@@ -903,8 +934,10 @@ Status RunExperimentJob(JobContext& context) {
     int shown = 0;
     for (const auto& task : split.zero) {
       if (shown++ >= 2) break;
-      const fs::path demo = stages[split.generate.at(task)].dir / "videos" / "demo_0.mp4";
-      if (fs::exists(demo)) videos.push_back({demo, "generated demo 0 of " + task + " (zero-shot " + split.zero_label + ")"});
+      if (auto g = split.generate.find(task); g != split.generate.end()) {
+        const fs::path demo = stages[g->second].dir / "videos" / "demo_0.mp4";
+        if (fs::exists(demo)) videos.push_back({demo, "generated demo 0 of " + task + " (zero-shot " + split.zero_label + ")"});
+      }
       auto evals = split.evals.find(kGenerated);
       if (evals == split.evals.end() || !evals->second.count("zero_shot")) continue;
       const fs::path rollout = stages[evals->second.at("zero_shot")].dir / "videos" / task / "episode_0.mp4";
@@ -919,10 +952,13 @@ Status RunExperimentJob(JobContext& context) {
   std::printf("%s\n", line.c_str());
   for (const auto& s : split_list) {
     const std::string zero = s["zero_shot"].get<std::string>();
-    std::printf("zero-shot %s: experts + generated demos %s groups", zero.c_str(),
-                Count(Find(s, kGenerated, "zero_shot")).c_str());
+    std::printf("zero-shot %s:", zero.c_str());
+    if (Find(s, kGenerated, "zero_shot")) {
+      std::printf(" experts + generated demos %s groups", Count(Find(s, kGenerated, "zero_shot")).c_str());
+    }
     if (Find(s, kExpertOnly, "zero_shot")) {
-      std::printf(", experts only %s", Count(Find(s, kExpertOnly, "zero_shot")).c_str());
+      std::printf("%s experts only %s", Find(s, kGenerated, "zero_shot") ? "," : "",
+                  Count(Find(s, kExpertOnly, "zero_shot")).c_str());
     }
     std::printf("\n");
   }

@@ -351,8 +351,8 @@ class BcPolicy final : public PolicyLearner {
 }  // namespace demogen::policy_bc
 
 DEMOGEN_PLUGIN(demogen::policy_bc::BcPolicy, demogen::PolicyLearner, demogen::policy_bc::PolicyBcConfig, "policy-bc",
-               "0.1.0",
+               "0.2.0",
                "Language-conditioned behaviour cloning: an MLP over the normalised 39-D state and a learned "
                "instruction embedding, continuous (MSE, the paper's L3) or binned actions, libtorch",
-               DEMOGEN_PLUGIN_FLAG_DETERMINISTIC);
+               DEMOGEN_PLUGIN_FLAG_DETERMINISTIC | DEMOGEN_PLUGIN_FLAG_STATE_POLICY);
 DEMOGEN_PLUGIN_LIBRARY();

@@ -38,6 +38,9 @@ struct Labels {
 ///   A learned labeler reads nothing but the frames and their camera; reading recorded actions
 ///   or states from `metadata_json` makes it an oracle, which must say so in its plugin flags
 ///   (DEMOGEN_PLUGIN_FLAG_ORACLE): the label job then requires `--oracle` for it.
+/// - States: a labeler whose states are, for every frame, the whole observation vector the
+///   simulator reports (what a DEMOGEN_PLUGIN_FLAG_STATE_POLICY policy trains on) declares
+///   DEMOGEN_PLUGIN_FLAG_LABELS_STATE; one that labels less (the hand only) or none does not.
 class DEMOGEN_API DynamicsLabeler {
  public:
   static constexpr std::string_view kKind = "dynamics_labeler";

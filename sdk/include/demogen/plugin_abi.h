@@ -11,7 +11,7 @@
 #include <stdint.h>
 
 #define DEMOGEN_PLUGIN_ABI_MAJOR 1u
-#define DEMOGEN_PLUGIN_ABI_MINOR 0u
+#define DEMOGEN_PLUGIN_ABI_MINOR 1u /* 1: the STATE_POLICY and LABELS_STATE flags */
 
 /* The exported symbol's name and section. */
 #define DEMOGEN_PLUGIN_ENTRY_SYMBOL "demogen_plugin_entry_v1"
@@ -22,7 +22,13 @@
 #define DEMOGEN_PLUGIN_FLAG_THREAD_SAFE 0x2u   /* one instance may be called concurrently */
 #define DEMOGEN_PLUGIN_FLAG_NEEDS_GPU 0x4u     /* unusable without an accelerator */
 #define DEMOGEN_PLUGIN_FLAG_ORACLE 0x8u        /* reads ground truth: ablations only */
-#define DEMOGEN_PLUGIN_KNOWN_FLAGS 0xFu
+/* A PolicyLearner that learns and acts from the observation vector (obs/state), not from frames:
+ * demos it trains on must carry the whole vector the simulator reports (ABI 1.1). */
+#define DEMOGEN_PLUGIN_FLAG_STATE_POLICY 0x10u
+/* A DynamicsLabeler whose Label returns, for every frame, the whole observation vector the
+ * simulator reports (what a STATE_POLICY needs), not only what a video shows (ABI 1.1). */
+#define DEMOGEN_PLUGIN_FLAG_LABELS_STATE 0x20u
+#define DEMOGEN_PLUGIN_KNOWN_FLAGS 0x3Fu
 
 #ifdef __cplusplus
 extern "C" {

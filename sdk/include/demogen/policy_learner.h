@@ -30,6 +30,10 @@ inline namespace v1 {
 ///   tasks); the policy must act on them, never refuse them. Training data are expert demos of
 ///   few-shot tasks and, for the paper's experiment, labelled generated demos of any task; the
 ///   host never hands a zero-shot task's expert demos to Train or to `validation`.
+/// - A policy that reads `Observation::state` rather than frames declares
+///   DEMOGEN_PLUGIN_FLAG_STATE_POLICY: the experiment then trains it on generated demos only
+///   with a labeler that declares DEMOGEN_PLUGIN_FLAG_LABELS_STATE, and refuses otherwise
+///   before its first stage.
 class DEMOGEN_API PolicyLearner {
  public:
   static constexpr std::string_view kKind = "policy_learner";

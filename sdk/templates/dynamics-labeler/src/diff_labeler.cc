@@ -225,5 +225,6 @@ class DiffLabeler final : public demogen::DynamicsLabeler {
 
 DEMOGEN_PLUGIN(acme::DiffLabeler, demogen::DynamicsLabeler, acme::DiffConfig, "acme.diff-labeler", "1.0.0",
                "Ridge regressions on frame thumbnails and their differences (a template)",
-               DEMOGEN_PLUGIN_FLAG_DETERMINISTIC);
+               // its states regress the whole observation vector the training episodes carry
+               DEMOGEN_PLUGIN_FLAG_DETERMINISTIC | DEMOGEN_PLUGIN_FLAG_LABELS_STATE);
 DEMOGEN_PLUGIN_LIBRARY();

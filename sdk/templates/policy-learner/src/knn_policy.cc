@@ -192,5 +192,6 @@ class KnnPolicy final : public demogen::PolicyLearner {
 }  // namespace acme
 
 DEMOGEN_PLUGIN(acme::KnnPolicy, demogen::PolicyLearner, acme::KnnConfig, "acme.knn-policy", "1.0.0",
-               "k-nearest-neighbour policy over the 39-D state (a template)", DEMOGEN_PLUGIN_FLAG_DETERMINISTIC);
+               "k-nearest-neighbour policy over the 39-D state (a template)",
+               DEMOGEN_PLUGIN_FLAG_DETERMINISTIC | DEMOGEN_PLUGIN_FLAG_STATE_POLICY);
 DEMOGEN_PLUGIN_LIBRARY();
