@@ -223,6 +223,7 @@ set -e
   { cat "$work/bc3.log"; exit 1; }
 grep -q "zero-shot drawer-close: experts only" "$work/bc3.log" || { cat "$work/bc3.log"; exit 1; }
 grep -q "no generated demos (experiment.generated = false)" "$work/bc3/results.md" || { cat "$work/bc3/results.md"; exit 1; }
+grep -q "no labeler (experiment.generated = false)" "$work/bc3/results.md" || { cat "$work/bc3/results.md"; exit 1; }
 "$python" - "$work/bc3" <<'PY'
 import json, sys
 d = sys.argv[1]

@@ -867,8 +867,10 @@ Status RunExperimentJob(JobContext& context) {
       {"record_oracle_actions", record_oracle},
       {"validate", validate},
       {"generated", generate_demos}};
-  std::string line = "labeler " + provenance["labeler"].get<std::string>() +
-                     (oracle ? " (ORACLE ablation: not a learned labeler)" : " (learned)") + "; planner " +
+  std::string line = (generate_demos ? "labeler " + provenance["labeler"].get<std::string>() +
+                                           (oracle ? " (ORACLE ablation: not a learned labeler)" : " (learned)")
+                                     : std::string("no labeler (experiment.generated = false)")) +
+                     "; planner " +
                      expander.info->name + " " + expander.info->version + " shown the few-shot tasks' examples; generator " +
                      provenance["generator"].get<std::string>() +
                      (generate_simulator.empty() || generate_simulator == simulator ? "" : " in " + generate_simulator) + "; policy " + provenance["policy"].get<std::string>() +
