@@ -262,6 +262,52 @@ TEST(HandTrackTest, DetectionNoiseFollowsTheViewDirection) {
   EXPECT_LT(across, 1e-12);
 }
 
+TEST(HandTrackTest, SceneBiasDriftsSlowlyAlongTheViewAndOffsetsTheOpenness) {
+  const CameraModel camera(TestCamera());
+  HandTrack track;
+  for (int t = 0; t < 20000; ++t) {
+    track.positions.push_back({0, 0.6, 0.2});
+    track.openness.push_back(0.5);
+  }
+  std::mt19937_64 rng(3);
+  HandTrack biased = AddSceneBias(track, camera, /*drift_cm=*/2, /*drift_frames=*/25, /*openness_sd=*/0, rng);
+  std::vector<double> along;
+  double across = 0;
+  for (const Vec3& p : biased.positions) {
+    Vec3 d{p[0], p[1] - 0.6, p[2] - 0.2};
+    const double f = d[0] * camera.forward()[0] + d[1] * camera.forward()[1] + d[2] * camera.forward()[2];
+    along.push_back(f * 100);
+    across += d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - f * f;
+  }
+  double var = 0, lag1 = 0, lag25 = 0;
+  for (size_t t = 0; t < along.size(); ++t) {
+    var += along[t] * along[t];
+    if (t >= 1) lag1 += along[t] * along[t - 1];
+    if (t >= 25) lag25 += along[t] * along[t - 25];
+  }
+  const double n = static_cast<double>(along.size());
+  EXPECT_NEAR(std::sqrt(var / n), 2.0, 0.3);
+  EXPECT_GT(lag1 / var, 0.93);                    // a drift, not per-frame noise: exp(-1/25) = 0.96
+  EXPECT_NEAR(lag25 / var, std::exp(-1.0), 0.1);  // the correlation falls to 1/e over drift_frames
+  EXPECT_LT(across, 1e-12);
+  for (double o : biased.openness) EXPECT_DOUBLE_EQ(o, 0.5);
+
+  // the openness takes one offset for the whole track; the positions none without drift
+  HandTrack offset = AddSceneBias(track, camera, /*drift_cm=*/0, /*drift_frames=*/25, /*openness_sd=*/0.1, rng);
+  EXPECT_NE(offset.openness[0], 0.5);
+  for (size_t t = 0; t < offset.size(); ++t) {
+    EXPECT_DOUBLE_EQ(offset.openness[t], offset.openness[0]);
+    EXPECT_EQ(offset.positions[t], track.positions[t]);
+  }
+  double spread = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double o = AddSceneBias(track, camera, 0, 25, 0.1, rng).openness[0] - 0.5;
+    spread += o * o;
+    if (k == 0) track.positions.resize(1), track.openness.resize(1);
+  }
+  EXPECT_NEAR(std::sqrt(spread / 2000), 0.1, 0.01);
+}
+
 TEST(LabelerPoseTest, FindsTheHandAndRecoversTheActions) {
   auto labeler = MakeLabeler("labeler-pose");
   ASSERT_TRUE(labeler.ok()) << labeler.status().ToString();

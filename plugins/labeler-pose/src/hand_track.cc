@@ -2,6 +2,7 @@
 #include "hand_track.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace demogen::labeler_pose {
 
@@ -87,6 +88,22 @@ HandTrack AddDetectionNoise(const HandTrack& track, const CameraModel& camera, d
     const double f = normal(rng) * depth_cm / 100;
     for (int a = 0; a < 3; ++a) p[a] += r * camera.right()[a] + u * camera.up()[a] + f * camera.forward()[a];
   }
+  return out;
+}
+
+HandTrack AddSceneBias(const HandTrack& track, const CameraModel& camera, double drift_cm, double drift_frames,
+                       double openness_sd, std::mt19937_64& rng) {
+  HandTrack out = track;
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double rho = drift_frames > 0 ? std::exp(-1.0 / drift_frames) : 0.0;
+  const double step = std::sqrt(1.0 - rho * rho);
+  double drift = normal(rng);
+  for (Vec3& p : out.positions) {
+    for (int a = 0; a < 3; ++a) p[a] += drift * drift_cm / 100 * camera.forward()[a];
+    drift = rho * drift + step * normal(rng);
+  }
+  const double offset = normal(rng) * openness_sd;
+  for (double& o : out.openness) o += offset;
   return out;
 }
 

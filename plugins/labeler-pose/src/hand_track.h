@@ -50,6 +50,13 @@ HandTrack Smooth(const HandTrack& track, int half);
 HandTrack AddDetectionNoise(const HandTrack& track, const CameraModel& camera, double lateral_cm, double depth_cm,
                             std::mt19937_64& rng);
 
+/// Adds the slow errors a detector makes in a scene it never trained on: along `camera`'s view a
+/// drift of stationary standard deviation `drift_cm` whose correlation falls to 1/e over
+/// `drift_frames` frames (a first-order autoregressive walk, started from its stationary
+/// spread), and one openness offset for the whole track of standard deviation `openness_sd`.
+HandTrack AddSceneBias(const HandTrack& track, const CameraModel& camera, double drift_cm, double drift_frames,
+                       double openness_sd, std::mt19937_64& rng);
+
 /// Features per transition of the trajectory -> action model for a half-width `window`.
 int64_t ResponseFeatureCount(int window);
 

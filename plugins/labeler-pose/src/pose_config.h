@@ -35,6 +35,9 @@ struct PoseConfig {
   int response_epochs = 20;
   double lateral_noise_cm = 0.3;
   double depth_noise_cm = 1.5;
+  double depth_drift_cm = 0.0;
+  double drift_frames = 25.0;
+  double openness_noise = 0.0;
   bool mirror_xy = true;
   std::string detector_from;
 
@@ -93,6 +96,17 @@ struct PoseConfig {
     a->Visit(DEMOGEN_NVP(depth_noise_cm),
              "the same along the view direction, where one camera sees least (cm); the pose oracle trains with none",
              Range{0.0, 100.0});
+    a->Visit(DEMOGEN_NVP(depth_drift_cm),
+             "training augmentation of the trajectory -> action model: a slow drift along the view direction (cm, "
+             "its standard deviation), as the detector's depth wanders in a scene it never trained on; 0 = none",
+             Range{0.0, 100.0});
+    a->Visit(DEMOGEN_NVP(drift_frames), "frames over which that drift's correlation falls to 1/e", Range{1.0, 10000.0});
+    a->Visit(DEMOGEN_NVP(openness_noise),
+             "training augmentation of the trajectory -> action model: one offset per episode (its standard "
+             "deviation) added to the true gripper openness, as the detector misreads the openness of a hand in a "
+             "scene it never trained on, so that the gripper action is read from the openness's change more than "
+             "its level; 0 = none",
+             Range{0.0, 1.0});
     a->Visit(DEMOGEN_NVP(mirror_xy),
              "train the trajectory -> action model on every episode also mirrored in x, in y and in both (positions "
              "and actions negated together; the free hand's response is symmetric in them, unlike z under gravity), "

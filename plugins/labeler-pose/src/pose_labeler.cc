@@ -257,6 +257,10 @@ class PoseLabelerBase : public DynamicsLabeler {
         if (noisy && (config_.lateral_noise_cm > 0 || config_.depth_noise_cm > 0)) {
           track = AddDetectionNoise(track, CameraModel(*cameras[e]), config_.lateral_noise_cm, config_.depth_noise_cm, rng);
         }
+        if (noisy && (config_.depth_drift_cm > 0 || config_.openness_noise > 0)) {
+          track = AddSceneBias(track, CameraModel(*cameras[e]), config_.depth_drift_cm, config_.drift_frames,
+                               config_.openness_noise, rng);
+        }
         track = Smooth(Mirrored(track, sx, sy), config_.smooth);
         for (size_t t = 0; t < actions[e].size(); ++t) {
           const size_t at = features->size();
