@@ -5,6 +5,7 @@
 // above chance, round-trip its checkpoint, and refuse videos it cannot place in the world. The
 // pose oracle must read the recorded trajectory and refuse a video without one. The torch-free
 // trajectory pieces (hand_track.h) are tested directly.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -262,7 +263,18 @@ TEST(HandTrackTest, DetectionNoiseFollowsTheViewDirection) {
   EXPECT_LT(across, 1e-12);
 }
 
-TEST(HandTrackTest, SceneBiasDriftsSlowlyAlongTheViewAndOffsetsTheOpenness) {
+// the stationary spread, lag-1 and lag-25 correlations of a series
+std::array<double, 3> DriftStatistics(const std::vector<double>& v) {
+  double var = 0, lag1 = 0, lag25 = 0;
+  for (size_t t = 0; t < v.size(); ++t) {
+    var += v[t] * v[t];
+    if (t >= 1) lag1 += v[t] * v[t - 1];
+    if (t >= 25) lag25 += v[t] * v[t - 25];
+  }
+  return {std::sqrt(var / static_cast<double>(v.size())), lag1 / var, lag25 / var};
+}
+
+TEST(HandTrackTest, SceneBiasDriftsSlowlyAlongTheViewAndInTheOpenness) {
   const CameraModel camera(TestCamera());
   HandTrack track;
   for (int t = 0; t < 20000; ++t) {
@@ -279,33 +291,24 @@ TEST(HandTrackTest, SceneBiasDriftsSlowlyAlongTheViewAndOffsetsTheOpenness) {
     along.push_back(f * 100);
     across += d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - f * f;
   }
-  double var = 0, lag1 = 0, lag25 = 0;
-  for (size_t t = 0; t < along.size(); ++t) {
-    var += along[t] * along[t];
-    if (t >= 1) lag1 += along[t] * along[t - 1];
-    if (t >= 25) lag25 += along[t] * along[t - 25];
-  }
-  const double n = static_cast<double>(along.size());
-  EXPECT_NEAR(std::sqrt(var / n), 2.0, 0.3);
-  EXPECT_GT(lag1 / var, 0.93);                    // a drift, not per-frame noise: exp(-1/25) = 0.96
-  EXPECT_NEAR(lag25 / var, std::exp(-1.0), 0.1);  // the correlation falls to 1/e over drift_frames
+  const std::array<double, 3> depth = DriftStatistics(along);  // spread, lag-1 and lag-25 correlation
+  EXPECT_NEAR(depth[0], 2.0, 0.3);
+  EXPECT_GT(depth[1], 0.93);                    // a drift, not per-frame noise: exp(-1/25) = 0.96
+  EXPECT_NEAR(depth[2], std::exp(-1.0), 0.1);  // the correlation falls to 1/e over drift_frames
   EXPECT_LT(across, 1e-12);
   for (double o : biased.openness) EXPECT_DOUBLE_EQ(o, 0.5);
 
-  // the openness takes one offset for the whole track; the positions none without drift
-  HandTrack offset = AddSceneBias(track, camera, /*drift_cm=*/0, /*drift_frames=*/25, /*openness_sd=*/0.1, rng);
-  EXPECT_NE(offset.openness[0], 0.5);
-  for (size_t t = 0; t < offset.size(); ++t) {
-    EXPECT_DOUBLE_EQ(offset.openness[t], offset.openness[0]);
-    EXPECT_EQ(offset.positions[t], track.positions[t]);
+  // the openness drifts alike; the positions stay without a depth drift
+  HandTrack opened = AddSceneBias(track, camera, /*drift_cm=*/0, /*drift_frames=*/25, /*openness_sd=*/0.1, rng);
+  std::vector<double> open;
+  for (size_t t = 0; t < opened.size(); ++t) {
+    open.push_back(opened.openness[t] - 0.5);
+    EXPECT_EQ(opened.positions[t], track.positions[t]);
   }
-  double spread = 0;
-  for (int k = 0; k < 2000; ++k) {
-    const double o = AddSceneBias(track, camera, 0, 25, 0.1, rng).openness[0] - 0.5;
-    spread += o * o;
-    if (k == 0) track.positions.resize(1), track.openness.resize(1);
-  }
-  EXPECT_NEAR(std::sqrt(spread / 2000), 0.1, 0.01);
+  const std::array<double, 3> opening = DriftStatistics(open);
+  EXPECT_NEAR(opening[0], 0.1, 0.015);
+  EXPECT_GT(opening[1], 0.93);
+  EXPECT_NEAR(opening[2], std::exp(-1.0), 0.1);
 }
 
 TEST(LabelerPoseTest, FindsTheHandAndRecoversTheActions) {

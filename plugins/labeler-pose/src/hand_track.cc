@@ -95,15 +95,15 @@ HandTrack AddSceneBias(const HandTrack& track, const CameraModel& camera, double
                        double openness_sd, std::mt19937_64& rng) {
   HandTrack out = track;
   std::normal_distribution<double> normal(0.0, 1.0);
-  const double rho = drift_frames > 0 ? std::exp(-1.0 / drift_frames) : 0.0;
+  const double rho = std::exp(-1.0 / drift_frames);
   const double step = std::sqrt(1.0 - rho * rho);
-  double drift = normal(rng);
-  for (Vec3& p : out.positions) {
-    for (int a = 0; a < 3; ++a) p[a] += drift * drift_cm / 100 * camera.forward()[a];
-    drift = rho * drift + step * normal(rng);
+  double depth = normal(rng), open = normal(rng);  // started from the walks' stationary spread
+  for (size_t t = 0; t < out.size(); ++t) {
+    for (int a = 0; a < 3; ++a) out.positions[t][a] += depth * drift_cm / 100 * camera.forward()[a];
+    out.openness[t] += open * openness_sd;
+    depth = rho * depth + step * normal(rng);
+    open = rho * open + step * normal(rng);
   }
-  const double offset = normal(rng) * openness_sd;
-  for (double& o : out.openness) o += offset;
   return out;
 }
 

@@ -51,9 +51,9 @@ HandTrack AddDetectionNoise(const HandTrack& track, const CameraModel& camera, d
                             std::mt19937_64& rng);
 
 /// Adds the slow errors a detector makes in a scene it never trained on: along `camera`'s view a
-/// drift of stationary standard deviation `drift_cm` whose correlation falls to 1/e over
-/// `drift_frames` frames (a first-order autoregressive walk, started from its stationary
-/// spread), and one openness offset for the whole track of standard deviation `openness_sd`.
+/// drift of stationary standard deviation `drift_cm`, and on the gripper openness one of
+/// `openness_sd`; each a first-order autoregressive walk whose correlation falls to 1/e over
+/// `drift_frames` frames, started from its stationary spread.
 HandTrack AddSceneBias(const HandTrack& track, const CameraModel& camera, double drift_cm, double drift_frames,
                        double openness_sd, std::mt19937_64& rng);
 

@@ -100,12 +100,13 @@ struct PoseConfig {
              "training augmentation of the trajectory -> action model: a slow drift along the view direction (cm, "
              "its standard deviation), as the detector's depth wanders in a scene it never trained on; 0 = none",
              Range{0.0, 100.0});
-    a->Visit(DEMOGEN_NVP(drift_frames), "frames over which that drift's correlation falls to 1/e", Range{1.0, 10000.0});
+    a->Visit(DEMOGEN_NVP(drift_frames), "frames over which the correlation of either drift falls to 1/e",
+             Range{1.0, 10000.0});
     a->Visit(DEMOGEN_NVP(openness_noise),
-             "training augmentation of the trajectory -> action model: one offset per episode (its standard "
-             "deviation) added to the true gripper openness, as the detector misreads the openness of a hand in a "
-             "scene it never trained on, so that the gripper action is read from the openness's change more than "
-             "its level; 0 = none",
+             "training augmentation of the trajectory -> action model: a slow drift of the gripper openness (its "
+             "standard deviation), as the detector's reading of the fingers wanders with where the hand is in a "
+             "scene it never trained on, so that only a change as fast as the fingers move reads as a gripper "
+             "action; 0 = none",
              Range{0.0, 1.0});
     a->Visit(DEMOGEN_NVP(mirror_xy),
              "train the trajectory -> action model on every episode also mirrored in x, in y and in both (positions "
