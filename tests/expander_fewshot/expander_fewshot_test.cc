@@ -520,6 +520,109 @@ TEST_F(FewShotTest, AWallTheExampleLackedIsClimbedByAFreeMoveAndGoneAroundInCont
   EXPECT_THAT(over->rationale, HasSubstr("added two waypoints over the wall"));
 }
 
+// A made-up free object: a 10 cm square coaster on two slide joints, a point at its centre and
+// the goal marker 15 cm away along `toward` (a unit vector in the table plane).
+Scene CoasterScene(Vec3 toward) {
+  Scene scene;
+  scene.name = "coaster-scene";
+  Body coaster;
+  coaster.name = "coaster";
+  coaster.pose.pos = {0, 0.7, 0.015};
+  for (const Vec3& axis : {Vec3{1, 0, 0}, Vec3{0, 1, 0}}) {
+    Joint j;
+    j.name = axis[0] != 0 ? "coaster_x" : "coaster_y";
+    j.type = JointType::kSlide;
+    j.axis = axis;
+    coaster.joints.push_back(j);
+  }
+  Geom g;
+  g.name = "coaster_geom";
+  g.size = {0.05, 0.05, 0.015};
+  coaster.geoms.push_back(g);
+  scene.bodies = {coaster};
+  Site centre;
+  centre.name = "coaster_centre";
+  centre.body = "coaster";
+  Site goal;
+  goal.name = "goal";
+  goal.pos = Add(coaster.pose.pos, Scale(toward, 0.15));
+  scene.sites = {centre, goal};
+  return scene;
+}
+
+TEST_F(FewShotTest, AFreeObjectDraggedByOneFingerIsDraggedByAFingerWhereTheGoalFrameTurns) {
+  // the example drags the coaster toward -y pressing on it with one finger: the hand 6.5 cm
+  // before its centre, its left finger (4.7 cm to the hand's +y) over the coaster's near edge
+  PlanningKnowledge k;
+  k.tasks = {{"drag-coaster", "coaster", "slide the coaster"}};
+  k.examples = {PlanExample{k.tasks[0], CoasterScene({0, -1, 0}),
+                            MotionPlan{"drag-coaster",
+                                       {StepTo("move", "coaster_centre", {0, -0.065, 0.1}, -1),
+                                        StepTo("descend", "coaster_centre", {0, -0.065, 0.035}, -1),
+                                        StepTo("push", "goal", {0, -0.065, 0.035}, -1)},
+                                       ""}}};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto p = expander_->Expand("slide the coaster");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  // is exactly one finger of the hand at `offset` from the centre over the coaster?
+  const Gripper grip;
+  auto one_finger = [&](const Vec3& offset) {
+    int over = 0;
+    for (double side : {-1.0, 1.0}) {
+      const double y = offset[1] + side * (grip.finger_open - grip.pad_half[1]);
+      over += std::abs(offset[0]) < 0.05 + grip.pad_half[0] - 0.002 && std::abs(y) < 0.05 + 2 * grip.pad_half[1] - 0.002;
+    }
+    return over == 1;
+  };
+  ASSERT_TRUE(one_finger({0, -0.065, 0}));
+
+  // the same frame: the example's plan as it is, no shift
+  auto same = expander_->Plan(*p, CoasterScene({0, -1, 0}));
+  ASSERT_TRUE(same.ok()) << same.status().ToString();
+  EXPECT_EQ(same->steps[1].offset, (Vec3{0, -0.065, 0.035}));
+  EXPECT_THAT(same->rationale, ::testing::Not(HasSubstr("one finger")));
+
+  // the goal a quarter turn round (+x): the turned hand, 6.5 cm along +x, would have both
+  // fingers beside the coaster; it moves so that one finger lands on the turned contact
+  auto turned = expander_->Plan(*p, CoasterScene({1, 0, 0}));
+  ASSERT_TRUE(turned.ok()) << turned.status().ToString();
+  EXPECT_FALSE(one_finger({0.065, 0, 0}));
+  const Vec3 at = turned->steps[1].offset;
+  EXPECT_TRUE(one_finger(at)) << at[0] << " " << at[1];
+  EXPECT_NEAR(at[2], 0.035, 1e-9);
+  EXPECT_THAT(turned->rationale, HasSubstr("with one finger"));
+  // every step carried in the goal frame moves by the same shift
+  const Vec3 shift = Sub(at, Vec3{0.065, 0, 0.035});
+  EXPECT_NEAR(turned->steps[2].offset[0], 0.065 + shift[0], 1e-9);
+  EXPECT_NEAR(turned->steps[2].offset[1], shift[1], 1e-9);
+
+  // the goal half a turn round (+y): the turned hand still has a finger on the coaster (the
+  // other one): carried as it is
+  auto back = expander_->Plan(*p, CoasterScene({0, 1, 0}));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_NEAR(Norm(Sub(back->steps[1].offset, Vec3{0, 0.065, 0.035})), 0, 1e-9);
+  EXPECT_THAT(back->rationale, ::testing::Not(HasSubstr("one finger")));
+
+  // a push (the hand behind the coaster, one finger over its far edge) meets the coaster
+  // whatever touches it: carried as it is, turned
+  k.examples[0].plan.steps = {StepTo("move", "coaster_centre", {0, 0.065, 0.1}, -1), StepTo("descend", "coaster_centre", {0, 0.065, 0.035}, -1),
+                              StepTo("push", "goal", {0, 0.065, 0.035}, -1)};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto push = expander_->Plan(*p, CoasterScene({1, 0, 0}));
+  ASSERT_TRUE(push.ok()) << push.status().ToString();
+  EXPECT_NEAR(Norm(Sub(push->steps[1].offset, Vec3{-0.065, 0, 0.035})), 0, 1e-9);
+  EXPECT_THAT(push->rationale, ::testing::Not(HasSubstr("one finger")));
+
+  // a push with both fingers round the object (a hand centred on it) is carried as it was
+  k.examples[0].plan.steps = {StepTo("move", "coaster_centre", {0, 0, 0.1}, -1), StepTo("descend", "coaster_centre", {0, 0, 0.035}, -1),
+                              StepTo("push", "goal", {0, 0, 0.035}, -1)};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto centred = expander_->Plan(*p, CoasterScene({1, 0, 0}));
+  ASSERT_TRUE(centred.ok()) << centred.status().ToString();
+  EXPECT_NEAR(Norm(Sub(centred->steps[1].offset, Vec3{0, 0, 0.035})), 0, 1e-9);
+  EXPECT_THAT(centred->rationale, ::testing::Not(HasSubstr("one finger")));
+}
+
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {
   auto p = expander_->Plan(ExpandedPrompt{}, Scene{});
   EXPECT_EQ(p.status().code(), StatusCode::kFailedPrecondition);

@@ -663,6 +663,42 @@ Expected<std::vector<PlanStep>> ComposePull(const PlanExample& ex, const Contact
   return steps;
 }
 
+/// How many fingers of the hand at `hand` with command `grip` touch the part `part` (its world
+/// boxes: a finger's box overlaps one); `which` gets the last that does (0 right, 1 left, as
+/// Fingers).
+int FingersTouching(const Gripper& g, const Vec3& hand, double grip, const std::vector<WorldBox>& part, int* which) {
+  constexpr double kTouch = 0.002;  // overlap that counts as touching
+  const auto fingers = Fingers(g, hand, grip);
+  int count = 0;
+  for (size_t f = 0; f < 2; ++f) {
+    const Vec3& c = fingers[f].first;
+    const Vec3& h = fingers[f].second;
+    const bool touches = std::any_of(part.begin(), part.end(), [&](const WorldBox& b) {
+      for (size_t k = 0; k < 3; ++k) {
+        if (c[k] + h[k] < b.lo[k] + kTouch || c[k] - h[k] > b.hi[k] - kTouch) return false;
+      }
+      return true;
+    });
+    if (touches) *which = static_cast<int>(f), ++count;
+  }
+  return count;
+}
+
+/// The largest area (m^2, in the table plane) by which a finger of the hand at `hand` with
+/// command `grip` overlaps a box of `part`, among those its box meets in height.
+double FingerOverlap(const Gripper& g, const Vec3& hand, double grip, const std::vector<WorldBox>& part) {
+  double best = 0;
+  for (const auto& [c, h] : Fingers(g, hand, grip)) {
+    for (const WorldBox& b : part) {
+      if (c[2] + h[2] < b.lo[2] || c[2] - h[2] > b.hi[2]) continue;
+      const double x = std::min(c[0] + h[0], b.hi[0]) - std::max(c[0] - h[0], b.lo[0]);
+      const double y = std::min(c[1] + h[1], b.hi[1]) - std::max(c[1] - h[1], b.lo[1]);
+      if (x > 0 && y > 0) best = std::max(best, x * y);
+    }
+  }
+  return best;
+}
+
 Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv, const Lexicon& lex,
                 const PlannerSettings& settings) {
   Candidate c;
@@ -768,6 +804,45 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
       n.offset = f.Apply(s.offset);
     }
     adapted.push_back(n);
+  }
+
+  // a free object the example dragged with one finger on it (the hand ahead of the object's
+  // centre along its first move in contact: only the finger's friction drew the object after
+  // it): the hand does not turn with the object's goal frame (its fingers always open along the
+  // world's y), so where the turned hand's fingers would overlap the object by less than half as
+  // much as the example's finger did, it moves so that a finger lands where the turned contact is
+  // (the finger nearer the turned hand; the same finger on a tie). The shift applies to every
+  // step carried in that frame. A push (the hand behind the object) meets the object whatever
+  // touches it, and a turned hand that still overlaps it as much drags it: both are left as they are.
+  if (ContactRun touch; !object.empty() && joint_entity.empty() && FindContactRun(ex.plan.steps, ev, &touch) &&
+                        ev.ArticulationOf(touch.entity).kind == Articulation::Kind::kFree &&
+                        nv.ArticulationOf(touch.entity).kind == Articulation::Kind::kFree) {
+    const Gripper& g = ev.scene().gripper;
+    const double grip = ex.plan.steps[touch.first].gripper;
+    int k = -1;
+    const std::vector<WorldBox> ex_part = PartBoxes(ev, ev.ArticulationOf(touch.entity).body);
+    const Vec3 first_move = Sub(HandPath(ex.plan.steps, ev)[touch.first + 1], touch.start);
+    const Vec3 along = Normalized(Vec3{first_move[0], first_move[1], 0});
+    const bool drag = Norm(Vec3{first_move[0], first_move[1], 0}) > 1e-6 &&
+                      Dot(Sub(touch.start, PartCentre(ev, ev.ArticulationOf(touch.entity).body)), along) > kLead;
+    const bool one = drag && FingersTouching(g, touch.start, grip, ex_part, &k) == 1;
+    const Vec3 turned_at = HandPath(adapted, nv)[touch.first];
+    const std::vector<WorldBox> part = PartBoxes(nv, nv.ArticulationOf(touch.entity).body);
+    if (one && FingerOverlap(nv.scene().gripper, turned_at, grip, part) < 0.5 * FingerOverlap(g, touch.start, grip, ex_part)) {
+      const Quat from = GoalFrame(ev, object), to = GoalFrame(nv, object);
+      const auto fingers = Fingers(g, touch.start, grip);
+      auto finger = [&](int f) { return Sub(fingers[static_cast<size_t>(f)].first, touch.start); };
+      const Vec3 turned = Rotate(to, Rotate(Conjugate(from), finger(k)));
+      Vec3 shift = Sub(turned, finger(k));
+      if (const Vec3 other = Sub(turned, finger(1 - k)); Norm(other) + 1e-9 < Norm(shift)) shift = other;
+      shift[2] = 0;
+      for (size_t i = 0; i < adapted.size(); ++i) {
+        const PlanStep& s = ex.plan.steps[i];
+        if (!unplaceable(i) && !s.entity.empty()) adapted[i].offset = Add(adapted[i].offset, shift);
+      }
+      c.notes.push_back("the example touched '" + touch.entity + "' with one finger on it, which the turned hand would barely touch; it moves " +
+                        Format(shift) + " for a finger to land where the turned contact is");
+    }
   }
 
   // an antonym of a push (the example's hand behind its part's centre, Lead) whose mirrored
