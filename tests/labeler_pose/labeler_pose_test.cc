@@ -230,7 +230,7 @@ TEST(HandTrackTest, FeaturesAreRelativeCentimetresThenOpenness) {
     track.positions.push_back({0.01 * t, 0, 0});
     track.openness.push_back(0.1 * t);
   }
-  const int window = 1;
+  const ResponseShape window{.window = 1};
   ASSERT_EQ(ResponseFeatureCount(window), 16);
   std::vector<float> f(16);
   ResponseFeatures(track, window, 0, f.data());
@@ -241,6 +241,36 @@ TEST(HandTrackTest, FeaturesAreRelativeCentimetresThenOpenness) {
   EXPECT_FLOAT_EQ(f[9], 2);
   EXPECT_FLOAT_EQ(f[12], 0);
   EXPECT_FLOAT_EQ(f[15], 0.2f);
+}
+
+TEST(HandTrackTest, HistoryFramesShowHowTheHandCameToWhereItIs) {
+  // the hand moves +z by 1 cm a frame for 20 frames, then stops dead (blocked)
+  HandTrack track;
+  for (int t = 0; t < 40; ++t) {
+    track.positions.push_back({0, 0, 0.01 * std::min(t, 20)});
+    track.openness.push_back(1);
+  }
+  const ResponseShape shape{.window = 1, .history = 3, .history_stride = 5};
+  ASSERT_EQ(ResponseFeatureCount(shape), 16 + 9);
+  std::vector<float> f(25);
+  ResponseFeatures(track, shape, 30, f.data());
+  // the window sees a hand at rest ...
+  for (int j = 0; j < 4; ++j) EXPECT_FLOAT_EQ(f[3 * j + 2], 0) << j;
+  // ... the history frames 30 - 1 - 5k (24, 19, 14) that it arrived moving up: 0, -1, -6 cm
+  EXPECT_FLOAT_EQ(f[16 + 2], 0);
+  EXPECT_FLOAT_EQ(f[16 + 5], -1);
+  EXPECT_FLOAT_EQ(f[16 + 8], -6);
+  // before the track's start the first frame repeats
+  ResponseFeatures(track, shape, 2, f.data());
+  EXPECT_FLOAT_EQ(f[16 + 8], -2);
+  // a mirror flips x and y of every position, history included, never z or the openness
+  const std::vector<float> sign = ResponseMirror(shape, -1, 1);
+  ASSERT_EQ(sign.size(), 25u);
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(sign[3 * j], -1) << j;
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(sign[16 + 3 * k], -1) << k;
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(sign[16 + 3 * k + 1], 1) << k;
+  for (int j = 12; j < 16; ++j) EXPECT_EQ(sign[j], 1) << j;
+  EXPECT_EQ(ResponseMirror(shape, 1, -1)[16 + 4], -1);
 }
 
 TEST(HandTrackTest, DetectionNoiseFollowsTheViewDirection) {

@@ -107,17 +107,35 @@ HandTrack AddSceneBias(const HandTrack& track, const CameraModel& camera, double
   return out;
 }
 
-int64_t ResponseFeatureCount(int window) { return 4 * (2 * int64_t{window} + 2); }
+int64_t ResponseFeatureCount(const ResponseShape& shape) {
+  return 4 * (2 * int64_t{shape.window} + 2) + 3 * int64_t{shape.history};
+}
 
-void ResponseFeatures(const HandTrack& track, int window, size_t t, float* out) {
+void ResponseFeatures(const HandTrack& track, const ResponseShape& shape, size_t t, float* out) {
   const int64_t n = static_cast<int64_t>(track.size());
   const Vec3& origin = track.positions[t];
-  const int64_t frames = 2 * int64_t{window} + 2;
+  const int64_t frames = 2 * int64_t{shape.window} + 2;
+  auto relative = [&](int64_t frame, float* at) {
+    const int64_t i = std::clamp<int64_t>(frame, 0, n - 1);
+    for (int a = 0; a < 3; ++a) at[a] = static_cast<float>((track.positions[i][a] - origin[a]) * 100.0);
+    return i;
+  };
   for (int64_t j = 0; j < frames; ++j) {
-    const int64_t i = std::clamp<int64_t>(static_cast<int64_t>(t) - window + j, 0, n - 1);
-    for (int a = 0; a < 3; ++a) out[3 * j + a] = static_cast<float>((track.positions[i][a] - origin[a]) * 100.0);
+    const int64_t i = relative(static_cast<int64_t>(t) - shape.window + j, out + 3 * j);
     out[3 * frames + j] = static_cast<float>(track.openness[i]);
   }
+  for (int64_t k = 1; k <= shape.history; ++k) {
+    relative(static_cast<int64_t>(t) - shape.window - k * shape.history_stride, out + 4 * frames + 3 * (k - 1));
+  }
+}
+
+std::vector<float> ResponseMirror(const ResponseShape& shape, float sx, float sy) {
+  std::vector<float> sign(static_cast<size_t>(ResponseFeatureCount(shape)), 1.0f);
+  const size_t frames = 2 * static_cast<size_t>(shape.window) + 2;
+  auto set = [&](size_t at) { sign[at] = sx, sign[at + 1] = sy; };
+  for (size_t j = 0; j < frames; ++j) set(3 * j);
+  for (size_t k = 0; k < static_cast<size_t>(shape.history); ++k) set(4 * frames + 3 * k);
+  return sign;
 }
 
 }  // namespace demogen::labeler_pose

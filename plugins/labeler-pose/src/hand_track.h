@@ -57,12 +57,26 @@ HandTrack AddDetectionNoise(const HandTrack& track, const CameraModel& camera, d
 HandTrack AddSceneBias(const HandTrack& track, const CameraModel& camera, double drift_cm, double drift_frames,
                        double openness_sd, std::mt19937_64& rng);
 
-/// Features per transition of the trajectory -> action model for a half-width `window`.
-int64_t ResponseFeatureCount(int window);
+/// The shape of the trajectory -> action model's input: frames t - window ... t + window + 1
+/// around transition t and, with `history` > 0, that many earlier frames `history_stride` apart
+/// before the window (how the hand came to where it is: a hand that stopped short after moving
+/// fast was blocked and may still be pushed, one that slowed down was brought to rest).
+struct ResponseShape {
+  int window = 6;
+  int history = 0;
+  int history_stride = 5;
+};
+
+/// Features per transition for a shape.
+int64_t ResponseFeatureCount(const ResponseShape& shape);
 
 /// The features of transition t (frame t to t + 1) into `out` (ResponseFeatureCount floats):
 /// the positions of frames t - window ... t + window + 1 (clamped to the track) relative to frame
-/// t, in centimetres, then their openness.
-void ResponseFeatures(const HandTrack& track, int window, size_t t, float* out);
+/// t, in centimetres, then their openness, then the positions of the history frames
+/// t - window - k * history_stride (k = 1 ... history, clamped) relative to frame t.
+void ResponseFeatures(const HandTrack& track, const ResponseShape& shape, size_t t, float* out);
+
+/// The sign of each feature under the mirror x -> sx x, y -> sy y (ResponseFeatureCount floats).
+std::vector<float> ResponseMirror(const ResponseShape& shape, float sx, float sy);
 
 }  // namespace demogen::labeler_pose

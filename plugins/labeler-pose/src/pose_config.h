@@ -31,6 +31,8 @@ struct PoseConfig {
   // the trajectory -> action model
   int window = 6;
   int smooth = 3;
+  int history = 0;
+  int history_stride = 5;
   int response_hidden = 256;
   int response_epochs = 20;
   double lateral_noise_cm = 0.3;
@@ -86,6 +88,12 @@ struct PoseConfig {
              "half-width in frames of the moving average over the lifted hand trajectory (0 = none), the same in "
              "training and labelling",
              Range{0, 64});
+    a->Visit(DEMOGEN_NVP(history),
+             "earlier frames, history_stride apart before the window, that the trajectory -> action model also reads: "
+             "how the hand came to where it is (one that stopped short after moving fast was blocked and may still be "
+             "pushed: a press, a part at its limit; one that slowed down was brought to rest); 0 = the window alone",
+             Range{0, 64});
+    a->Visit(DEMOGEN_NVP(history_stride), "frames between the history frames", Range{1, 64});
     a->Visit(DEMOGEN_NVP(response_hidden), "hidden width of the trajectory -> action model's two layers", Range{8, 8192});
     a->Visit(DEMOGEN_NVP(response_epochs), "passes of the trajectory -> action model over the training transitions",
              Range{1, 10000});

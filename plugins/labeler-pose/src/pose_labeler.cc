@@ -113,14 +113,18 @@ struct Header {
   double depth_mean = 0, depth_std = 1;
   // the trajectory -> action model
   int window = 0;
+  int history = 0;  // absent from checkpoints written before the history frames: 0
+  int history_stride = 5;
   int smooth = 0;
   int response_hidden = 0;
+  ResponseShape shape() const { return {window, history, history_stride}; }
   bool symmetric = false;  // trained mirrored (mirror_xy): labels average the four mirrors
   std::vector<float> feature_mean, feature_std;
   nlohmann::json measured = nlohmann::json::object();  // validation figures, for people
 
   nlohmann::ordered_json ToJson() const {
     nlohmann::ordered_json j = {{"plugin", plugin},         {"version", version},   {"window", window},
+                                {"history", history},       {"history_stride", history_stride},
                                 {"smooth", smooth},         {"response_hidden", response_hidden},
                                 {"symmetric", symmetric},
                                 {"feature_mean", feature_mean}, {"feature_std", feature_std}, {"has_detector", has_detector}};
@@ -141,6 +145,8 @@ struct Header {
       h.plugin = j.at("plugin").get<std::string>();
       h.version = j.at("version").get<int>();
       h.window = j.at("window").get<int>();
+      h.history = j.value("history", 0);
+      h.history_stride = j.value("history_stride", 5);
       h.smooth = j.at("smooth").get<int>();
       h.response_hidden = j.at("response_hidden").get<int>();
       h.symmetric = j.value("symmetric", false);
@@ -158,9 +164,11 @@ struct Header {
     } catch (const std::exception& e) {
       return InvalidArgumentError(where + ": not a labeler-pose checkpoint header: " + e.what());
     }
-    if (static_cast<int64_t>(h.feature_mean.size()) != ResponseFeatureCount(h.window) ||
+    if (h.history < 0 || h.history_stride < 1 ||
+        static_cast<int64_t>(h.feature_mean.size()) != ResponseFeatureCount(h.shape()) ||
         h.feature_std.size() != h.feature_mean.size()) {
-      return InvalidArgumentError(where + ": feature_mean/feature_std do not match window " + std::to_string(h.window));
+      return InvalidArgumentError(where + ": feature_mean/feature_std do not match window " + std::to_string(h.window) +
+                                  " and history " + std::to_string(h.history));
     }
     return h;
   }
@@ -203,7 +211,7 @@ class PoseLabelerBase : public DynamicsLabeler {
                                   std::to_string(kCheckpointVersion) + " (label with --labeler " + h.plugin + ")");
     }
     try {
-      ResponseNet response(ResponseFeatureCount(h.window), h.response_hidden, kActionDim);
+      ResponseNet response(ResponseFeatureCount(h.shape()), h.response_hidden, kActionDim);
       torch::serialize::InputArchive archive;
       archive.load_from(path + "/" + kResponseFile, device_);
       response->load(archive);
@@ -217,7 +225,8 @@ class PoseLabelerBase : public DynamicsLabeler {
                            what.substr(0, what.find('\n')));
     }
     header_ = std::move(h);
-    host_.logger().Info(plugin_ + ": loaded " + path + " (window " + std::to_string(header_.window) + ", smooth " +
+    host_.logger().Info(plugin_ + ": loaded " + path + " (window " + std::to_string(header_.window) + ", history " +
+                        std::to_string(header_.history) + ", smooth " +
                         std::to_string(header_.smooth) +
                         (header_.has_detector ? ", detector at " + std::to_string(header_.image_size) + " px" : "") + ")");
     return OkStatus();
@@ -245,7 +254,8 @@ class PoseLabelerBase : public DynamicsLabeler {
   Status ResponseData(const std::vector<HandTrack>& tracks, const std::vector<std::vector<Action>>& actions,
                       const std::vector<std::optional<Camera>>& cameras, bool noisy, bool mirror, std::mt19937_64& rng,
                       std::vector<float>* features, std::vector<float>* targets) const {
-    const int64_t width = ResponseFeatureCount(config_.window);
+    const ResponseShape shape{config_.window, config_.history, config_.history_stride};
+    const int64_t width = ResponseFeatureCount(shape);
     features->clear();
     targets->clear();
     // the episodes as they are and, with mirror_xy, mirrored in x, y and both
@@ -265,7 +275,7 @@ class PoseLabelerBase : public DynamicsLabeler {
         for (size_t t = 0; t < actions[e].size(); ++t) {
           const size_t at = features->size();
           features->resize(at + static_cast<size_t>(width));
-          ResponseFeatures(track, config_.window, t, features->data() + at);
+          ResponseFeatures(track, shape, t, features->data() + at);
           const double sign[kActionDim] = {sx, sy, 1, 1};
           for (int64_t d = 0; d < kActionDim; ++d) {
             targets->push_back(static_cast<float>(sign[d] * std::clamp(actions[e][t][d], -1.0, 1.0)));
@@ -323,7 +333,7 @@ class PoseLabelerBase : public DynamicsLabeler {
     if (validation != nullptr) DEMOGEN_RETURN_IF_ERROR(ReadTracks(*validation, noisy, &val_tracks, &val_actions, &val_cameras));
     std::mt19937_64 rng(static_cast<uint64_t>(config_.seed));
     torch::manual_seed(config_.seed);
-    const int64_t width = ResponseFeatureCount(config_.window);
+    const int64_t width = ResponseFeatureCount({config_.window, config_.history, config_.history_stride});
     std::vector<float> features, targets;
     DEMOGEN_RETURN_IF_ERROR(ResponseData(tracks, actions, cameras, noisy, config_.mirror_xy, rng, &features, &targets));
     const int64_t n = static_cast<int64_t>(targets.size()) / kActionDim;
@@ -333,6 +343,8 @@ class PoseLabelerBase : public DynamicsLabeler {
     torch::Tensor x = torch::from_blob(features.data(), {n, width}, torch::kFloat).clone();
     torch::Tensor mean = x.mean(0), std = x.std(0).clamp_min(1e-4);
     header_.window = config_.window;
+    header_.history = config_.history;
+    header_.history_stride = config_.history_stride;
     header_.smooth = config_.smooth;
     header_.response_hidden = config_.response_hidden;
     header_.symmetric = config_.mirror_xy;
@@ -399,8 +411,7 @@ class PoseLabelerBase : public DynamicsLabeler {
   // that a hand that does not move gets no direction whatever the few-shot tasks pushed in.
   torch::Tensor Forward(const std::vector<float>& features, int64_t n) const {
     torch::NoGradGuard no_grad;
-    const int64_t width = ResponseFeatureCount(header_.window);
-    const int64_t frames = width / 4;
+    const int64_t width = ResponseFeatureCount(header_.shape());
     torch::Tensor mean = torch::from_blob(const_cast<float*>(header_.feature_mean.data()), {width}, torch::kFloat);
     torch::Tensor std = torch::from_blob(const_cast<float*>(header_.feature_std.data()), {width}, torch::kFloat);
     torch::Tensor raw = torch::from_blob(const_cast<float*>(features.data()), {n, width}, torch::kFloat);
@@ -408,8 +419,8 @@ class PoseLabelerBase : public DynamicsLabeler {
     if (!header_.symmetric) return net->forward(((raw - mean) / std).to(device_)).clamp(-1, 1).to(torch::kCPU).contiguous();
     torch::Tensor sum = torch::zeros({n, kActionDim});
     for (const auto& [sx, sy] : {std::pair{1.0f, 1.0f}, {-1.0f, 1.0f}, {1.0f, -1.0f}, {-1.0f, -1.0f}}) {
-      torch::Tensor flip = torch::ones({width});
-      for (int64_t j = 0; j < frames; ++j) flip[3 * j] = sx, flip[3 * j + 1] = sy;
+      std::vector<float> sign = ResponseMirror(header_.shape(), sx, sy);
+      torch::Tensor flip = torch::from_blob(sign.data(), {width}, torch::kFloat).clone();
       torch::Tensor back = torch::tensor({sx, sy, 1.0f, 1.0f});
       sum += net->forward(((raw * flip - mean) / std).to(device_)).clamp(-1, 1).to(torch::kCPU) * back;
     }
@@ -430,10 +441,10 @@ class PoseLabelerBase : public DynamicsLabeler {
   Labels ActionsOf(const HandTrack& raw) const {
     torch::NoGradGuard no_grad;
     const HandTrack track = Smooth(raw, header_.smooth);
-    const int64_t width = ResponseFeatureCount(header_.window);
+    const int64_t width = ResponseFeatureCount(header_.shape());
     const int64_t n = static_cast<int64_t>(track.size()) - 1;
     std::vector<float> features(static_cast<size_t>(n * width));
-    for (int64_t t = 0; t < n; ++t) ResponseFeatures(track, header_.window, static_cast<size_t>(t), features.data() + t * width);
+    for (int64_t t = 0; t < n; ++t) ResponseFeatures(track, header_.shape(), static_cast<size_t>(t), features.data() + t * width);
     torch::Tensor pred = Forward(features, n);
     const float* p = pred.data_ptr<float>();
     Labels labels;
