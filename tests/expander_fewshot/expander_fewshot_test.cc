@@ -603,24 +603,24 @@ TEST_F(FewShotTest, AFreeObjectDraggedByOneFingerIsDraggedByAFingerWhereTheGoalF
   EXPECT_NEAR(Norm(Sub(back->steps[1].offset, Vec3{0, 0.065, 0.035})), 0, 1e-9);
   EXPECT_THAT(back->rationale, ::testing::Not(HasSubstr("one finger")));
 
+  // an example whose hand descends at `at` from the centre and pushes on toward the goal from
+  // there, planned for the goal along +x: where the descent lands, with no shift noted
+  auto carried = [&](const Vec3& at) {
+    k.examples[0].plan.steps = {StepTo("move", "coaster_centre", {at[0], at[1], 0.1}, -1),
+                                StepTo("descend", "coaster_centre", {at[0], at[1], 0.035}, -1),
+                                StepTo("push", "goal", {at[0], at[1], 0.035}, -1)};
+    EXPECT_TRUE(expander_->Learn(k).ok());
+    auto plan = expander_->Plan(*p, CoasterScene({1, 0, 0}));
+    EXPECT_TRUE(plan.ok()) << plan.status().ToString();
+    if (!plan.ok()) return Vec3{1, 1, 1};
+    EXPECT_THAT(plan->rationale, ::testing::Not(HasSubstr("one finger")));
+    return plan->steps[1].offset;
+  };
   // a push (the hand behind the coaster, one finger over its far edge) meets the coaster
   // whatever touches it: carried as it is, turned
-  k.examples[0].plan.steps = {StepTo("move", "coaster_centre", {0, 0.065, 0.1}, -1), StepTo("descend", "coaster_centre", {0, 0.065, 0.035}, -1),
-                              StepTo("push", "goal", {0, 0.065, 0.035}, -1)};
-  ASSERT_TRUE(expander_->Learn(k).ok());
-  auto push = expander_->Plan(*p, CoasterScene({1, 0, 0}));
-  ASSERT_TRUE(push.ok()) << push.status().ToString();
-  EXPECT_NEAR(Norm(Sub(push->steps[1].offset, Vec3{-0.065, 0, 0.035})), 0, 1e-9);
-  EXPECT_THAT(push->rationale, ::testing::Not(HasSubstr("one finger")));
-
+  EXPECT_NEAR(Norm(Sub(carried({0, 0.065, 0}), Vec3{-0.065, 0, 0.035})), 0, 1e-9);
   // a push with both fingers round the object (a hand centred on it) is carried as it was
-  k.examples[0].plan.steps = {StepTo("move", "coaster_centre", {0, 0, 0.1}, -1), StepTo("descend", "coaster_centre", {0, 0, 0.035}, -1),
-                              StepTo("push", "goal", {0, 0, 0.035}, -1)};
-  ASSERT_TRUE(expander_->Learn(k).ok());
-  auto centred = expander_->Plan(*p, CoasterScene({1, 0, 0}));
-  ASSERT_TRUE(centred.ok()) << centred.status().ToString();
-  EXPECT_NEAR(Norm(Sub(centred->steps[1].offset, Vec3{0, 0, 0.035})), 0, 1e-9);
-  EXPECT_THAT(centred->rationale, ::testing::Not(HasSubstr("one finger")));
+  EXPECT_NEAR(Norm(Sub(carried({0, 0, 0}), Vec3{0, 0, 0.035})), 0, 1e-9);
 }
 
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {
