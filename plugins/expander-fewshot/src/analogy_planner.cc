@@ -663,21 +663,24 @@ Expected<std::vector<PlanStep>> ComposePull(const PlanExample& ex, const Contact
   return steps;
 }
 
+/// How far a box of centre `c` and half extents `h` overlaps `b` along each axis (negative: apart).
+Vec3 BoxOverlap(const Vec3& c, const Vec3& h, const WorldBox& b) {
+  Vec3 e;
+  for (size_t k = 0; k < 3; ++k) e[k] = std::min(c[k] + h[k], b.hi[k]) - std::max(c[k] - h[k], b.lo[k]);
+  return e;
+}
+
 /// How many fingers of the hand at `hand` with command `grip` touch the part `part` (its world
-/// boxes: a finger's box overlaps one); `which` gets the last that does (0 right, 1 left, as
-/// Fingers).
+/// boxes: a finger's box overlaps one by 2 mm on every axis); `which` gets the last that does
+/// (0 right, 1 left, as Fingers).
 int FingersTouching(const Gripper& g, const Vec3& hand, double grip, const std::vector<WorldBox>& part, int* which) {
   constexpr double kTouch = 0.002;  // overlap that counts as touching
   const auto fingers = Fingers(g, hand, grip);
   int count = 0;
   for (size_t f = 0; f < 2; ++f) {
-    const Vec3& c = fingers[f].first;
-    const Vec3& h = fingers[f].second;
     const bool touches = std::any_of(part.begin(), part.end(), [&](const WorldBox& b) {
-      for (size_t k = 0; k < 3; ++k) {
-        if (c[k] + h[k] < b.lo[k] + kTouch || c[k] - h[k] > b.hi[k] - kTouch) return false;
-      }
-      return true;
+      const Vec3 e = BoxOverlap(fingers[f].first, fingers[f].second, b);
+      return e[0] >= kTouch && e[1] >= kTouch && e[2] >= kTouch;
     });
     if (touches) *which = static_cast<int>(f), ++count;
   }
@@ -690,10 +693,8 @@ double FingerOverlap(const Gripper& g, const Vec3& hand, double grip, const std:
   double best = 0;
   for (const auto& [c, h] : Fingers(g, hand, grip)) {
     for (const WorldBox& b : part) {
-      if (c[2] + h[2] < b.lo[2] || c[2] - h[2] > b.hi[2]) continue;
-      const double x = std::min(c[0] + h[0], b.hi[0]) - std::max(c[0] - h[0], b.lo[0]);
-      const double y = std::min(c[1] + h[1], b.hi[1]) - std::max(c[1] - h[1], b.lo[1]);
-      if (x > 0 && y > 0) best = std::max(best, x * y);
+      const Vec3 e = BoxOverlap(c, h, b);
+      if (e[2] >= 0 && e[0] > 0 && e[1] > 0) best = std::max(best, e[0] * e[1]);
     }
   }
   return best;
@@ -819,12 +820,12 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
                         nv.ArticulationOf(touch.entity).kind == Articulation::Kind::kFree) {
     const Gripper& g = ev.scene().gripper;
     const double grip = ex.plan.steps[touch.first].gripper;
-    int k = -1;
-    const std::vector<WorldBox> ex_part = PartBoxes(ev, ev.ArticulationOf(touch.entity).body);
+    const int ex_body = ev.ArticulationOf(touch.entity).body;
+    const std::vector<WorldBox> ex_part = PartBoxes(ev, ex_body);
     const Vec3 first_move = Sub(HandPath(ex.plan.steps, ev)[touch.first + 1], touch.start);
-    const Vec3 along = Normalized(Vec3{first_move[0], first_move[1], 0});
-    const bool drag = Norm(Vec3{first_move[0], first_move[1], 0}) > 1e-6 &&
-                      Dot(Sub(touch.start, PartCentre(ev, ev.ArticulationOf(touch.entity).body)), along) > kLead;
+    const Vec3 flat{first_move[0], first_move[1], 0};
+    const bool drag = Norm(flat) > 1e-6 && Dot(Sub(touch.start, PartCentre(ev, ex_body)), Normalized(flat)) > kLead;
+    int k = -1;
     const bool one = drag && FingersTouching(g, touch.start, grip, ex_part, &k) == 1;
     const Vec3 turned_at = HandPath(adapted, nv)[touch.first];
     const std::vector<WorldBox> part = PartBoxes(nv, nv.ArticulationOf(touch.entity).body);

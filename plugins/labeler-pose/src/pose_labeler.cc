@@ -250,11 +250,14 @@ class PoseLabelerBase : public DynamicsLabeler {
     return OkStatus();
   }
 
+  // the trajectory -> action model's input as the config sets it (a checkpoint's: header_.shape())
+  ResponseShape ConfigShape() const { return {config_.window, config_.history, config_.history_stride}; }
+
   // the training transitions' features (with fresh detection noise when `noisy`) and actions
   Status ResponseData(const std::vector<HandTrack>& tracks, const std::vector<std::vector<Action>>& actions,
                       const std::vector<std::optional<Camera>>& cameras, bool noisy, bool mirror, std::mt19937_64& rng,
                       std::vector<float>* features, std::vector<float>* targets) const {
-    const ResponseShape shape{config_.window, config_.history, config_.history_stride};
+    const ResponseShape shape = ConfigShape();
     const int64_t width = ResponseFeatureCount(shape);
     features->clear();
     targets->clear();
@@ -333,7 +336,7 @@ class PoseLabelerBase : public DynamicsLabeler {
     if (validation != nullptr) DEMOGEN_RETURN_IF_ERROR(ReadTracks(*validation, noisy, &val_tracks, &val_actions, &val_cameras));
     std::mt19937_64 rng(static_cast<uint64_t>(config_.seed));
     torch::manual_seed(config_.seed);
-    const int64_t width = ResponseFeatureCount({config_.window, config_.history, config_.history_stride});
+    const int64_t width = ResponseFeatureCount(ConfigShape());
     std::vector<float> features, targets;
     DEMOGEN_RETURN_IF_ERROR(ResponseData(tracks, actions, cameras, noisy, config_.mirror_xy, rng, &features, &targets));
     const int64_t n = static_cast<int64_t>(targets.size()) / kActionDim;
