@@ -495,10 +495,11 @@ TEST_F(FewShotTest, APullNoExampleMakesIsComposedFromAnotherPartsPullAlongThePar
 TEST_F(FewShotTest, AWallTheExampleLackedIsClimbedByAFreeMoveAndGoneAroundInContact) {
   // the example, in a scene without a slab, comes in low 25 cm in front of the marker and then
   // moves in contact into it; in a scene with a slab between, the move in contact keeps its
-  // height and goes round the slab's nearer end, a free move climbs over the slab
-  PlanStep push = MoveTo("beacon", {0, 0.02, -0.05});
-  push.primitive = "push";
-  LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.25, -0.05}), push});
+  // height and goes round the slab's nearer end, a free move climbs over the slab. (The marker
+  // is a site, not a part: a push of a part is the next test's.)
+  PlanStep slide = MoveTo("beacon", {0, 0.02, -0.05});
+  slide.primitive = "slide";
+  LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.25, -0.05}), slide});
   auto p = expander_->Expand("reach the beacon");
   ASSERT_TRUE(p.ok()) << p.status().ToString();
   const Scene walled = MarkerScene(true);
@@ -509,7 +510,7 @@ TEST_F(FewShotTest, AWallTheExampleLackedIsClimbedByAFreeMoveAndGoneAroundInCont
   EXPECT_GT(std::abs(round->steps[1].offset[0]), 0.12);      // beyond the slab's end
   EXPECT_NEAR(round->steps[1].offset[2], 0.1 - 0.05, 1e-9);  // at the hand's height
   EXPECT_GT(round->steps[2].offset[1], 0.72 + 0.01);         // past the slab
-  EXPECT_EQ(round->steps[3].primitive, "push");
+  EXPECT_EQ(round->steps[3].primitive, "slide");
 
   LearnBeacon(MarkerScene(false), {MoveTo("beacon", {0, -0.25, -0.05}), MoveTo("beacon", {0, 0.02, -0.05})});
   auto over = expander_->Plan(*p, walled);
@@ -518,6 +519,94 @@ TEST_F(FewShotTest, AWallTheExampleLackedIsClimbedByAFreeMoveAndGoneAroundInCont
   EXPECT_EQ(over->steps[1].purpose, "clear the wall");
   EXPECT_GT(over->steps[2].offset[2], 0.06 + 0.06);          // over the slab's top
   EXPECT_THAT(over->rationale, HasSubstr("added two waypoints over the wall"));
+}
+
+TEST_F(FewShotTest, APushOfAPartBeyondAWallComesOntoThePushsLineInTheGapWithTheBaseAboveTheWall) {
+  // a made-up knob on a slider 13 cm behind where a slab stands in the new scene; the example
+  // (no slab) comes in low in front of the knob's point, fingers open, and pushes it head on
+  auto knob_scene = [](bool slab, double knob_y, double slab_top) {
+    Scene scene = MarkerScene(slab);
+    if (slab) {
+      scene.bodies[0].pose.pos[2] = slab_top / 2;
+      scene.bodies[0].geoms[0].size[2] = slab_top / 2;
+    }
+    Body knob;
+    knob.name = "knob";
+    knob.pose.pos = {0, knob_y, 0.1};
+    knob.joints.push_back(Joint{});
+    knob.joints.back().name = "knob_slide";
+    knob.joints.back().type = JointType::kSlide;
+    knob.joints.back().axis = {0, 1, 0};
+    Geom g;
+    g.name = "knob_geom";
+    g.size = {0.02, 0.01, 0.02};
+    knob.geoms.push_back(g);
+    scene.bodies.push_back(knob);
+    Site face;
+    face.name = "knob_face";
+    face.body = "knob";
+    scene.sites.push_back(face);
+    return scene;
+  };
+  PlanStep push = MoveTo("knob_face", {0, 0.05, -0.05});
+  push.primitive = "push";
+  LearnBeacon(knob_scene(false, 0.86, 0), {MoveTo("knob_face", {0, -0.26, -0.05}), push});
+  auto p = expander_->Expand("reach the beacon");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  const Gripper g;
+  const double open = g.finger_open + g.pad_half[1];  // the open fingers' reach from the hand's axis
+  const double base_low = kHandBaseCenter[2] - kHandBaseHalf[2];
+
+  // a 12 cm slab, its far face at y 0.73: the open fingers fit the 13 cm gap; at the push's
+  // height (z 0.05) the hand's base would meet the slab's top, so the push rises until the
+  // fingers' middle is at the knob's point, the base over the slab
+  auto wide = expander_->Plan(*p, knob_scene(true, 0.86, 0.12));
+  ASSERT_TRUE(wide.ok()) << wide.status().ToString();
+  ASSERT_EQ(wide->steps.size(), 5u) << wide->rationale;
+  EXPECT_EQ(wide->steps[1].purpose, "go around the wall");
+  EXPECT_EQ(wide->steps[2].purpose, "go around the wall");
+  EXPECT_EQ(wide->steps[3].purpose, "come onto the push's line behind the wall");
+  const double raised = 0.1 + g.tip_offset;
+  for (size_t i = 1; i < 4; ++i) {
+    EXPECT_NEAR(wide->steps[i].offset[2], raised, 1e-9) << i;
+    EXPECT_GE(wide->steps[i].offset[2] + base_low, 0.12) << i;  // the base over the slab's top
+    EXPECT_EQ(wide->steps[i].gripper, 0) << i;                  // open: they fit
+  }
+  EXPECT_GT(std::abs(wide->steps[2].offset[0]), 0.12);     // beside the slab's end
+  EXPECT_NEAR(wide->steps[3].offset[0], 0, 1e-9);          // on the push's line
+  EXPECT_NEAR(wide->steps[3].offset[1], (0.73 + 0.86) / 2, 1e-9);  // in the middle of the gap
+  EXPECT_EQ(wide->steps[4].primitive, "push");
+  EXPECT_NEAR(wide->steps[4].offset[2], g.tip_offset, 1e-9);  // the push at the raised height
+  EXPECT_THAT(wide->rationale, HasSubstr("the push raised"));
+
+  // a slab low enough for the base to pass over at the push's own height: the height is kept
+  auto low = expander_->Plan(*p, knob_scene(true, 0.86, 0.03));
+  ASSERT_TRUE(low.ok()) << low.status().ToString();
+  ASSERT_EQ(low->steps.size(), 5u) << low->rationale;
+  EXPECT_NEAR(low->steps[3].offset[2], 0.05, 1e-9);
+  EXPECT_NEAR(low->steps[4].offset[2], -0.05, 1e-9);
+
+  // a 6 cm gap: the open fingers (10.6 cm across) do not fit, closed ones do; the waypoints
+  // close them and the hand stands where the rear finger and the front one have equal room
+  auto narrow = expander_->Plan(*p, knob_scene(true, 0.79, 0.12));
+  ASSERT_TRUE(narrow.ok()) << narrow.status().ToString();
+  ASSERT_EQ(narrow->steps.size(), 5u) << narrow->rationale;
+  const double rear = g.finger_open - g.right_range + g.pad_half[1];   // the right finger, on -y
+  const double front = g.finger_open - g.left_range + g.pad_half[1];   // the left one
+  ASSERT_LT(0.79 - 0.73, 2 * open);
+  for (size_t i = 1; i < 4; ++i) EXPECT_EQ(narrow->steps[i].gripper, 1) << i;
+  EXPECT_EQ(narrow->steps[4].gripper, 0);  // the push keeps the example's command
+  const double y = narrow->steps[3].offset[1];
+  EXPECT_NEAR((y - rear) - 0.73, 0.79 - (y + front), 1e-9);
+  EXPECT_GT(y - rear, 0.73);
+  EXPECT_LT(y + front, 0.79);
+  EXPECT_THAT(narrow->rationale, HasSubstr("the fingers closed to fit the gap"));
+
+  // a gap too narrow even for closed fingers: round the end as before, no line in the gap
+  auto tight = expander_->Plan(*p, knob_scene(true, 0.75, 0.12));
+  ASSERT_TRUE(tight.ok()) << tight.status().ToString();
+  ASSERT_EQ(tight->steps.size(), 4u) << tight->rationale;
+  EXPECT_THAT(tight->rationale, Not(HasSubstr("push's line")));
 }
 
 // A made-up free object: a 10 cm square coaster on two slide joints, a point at its centre and

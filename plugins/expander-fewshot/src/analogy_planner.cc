@@ -17,6 +17,7 @@ constexpr double kParallel = 0.9;   // |cos| above which two motion directions c
 constexpr double kOtherAxisPenalty = 4;  // an example moving its object along another axis approaches it otherwise
 constexpr int kSegmentSamples = 50;  // points checked along a straight hand path
 constexpr int kWaypointSteps = 150;  // control steps allowed to reach an added waypoint
+constexpr double kGapClearance = 0.005;  // free space each side of the fingers in a gap behind a wall (metres)
 
 std::string Format(const Vec3& v) {
   std::ostringstream s;
@@ -210,6 +211,25 @@ bool IsHold(const PlanStep& s) {
   return p != nullptr && p->motion == PlanMotion::kHold;
 }
 
+/// How far a finger has closed at a gripper command: the command is the finger servo's position
+/// target in metres (as every backend drives it, demogen/scene.h Gripper), so any command at or
+/// below 0 leaves the finger open and one at or above its range closes it fully.
+double ClosedTravel(const Gripper& g, double grip, bool left) {
+  return std::clamp(grip, 0.0, left ? g.left_range : g.right_range);
+}
+
+/// How far one finger reaches from the hand's axis across the hand (world y) at a gripper
+/// command: its offset (the left finger, on +y, closes less far than the right one) and the
+/// pad's half thickness.
+double FingerReach(const Gripper& g, double grip, bool left) {
+  return g.finger_open - ClosedTravel(g, grip, left) + g.pad_half[1];
+}
+
+/// The farther of the two fingers' reaches.
+double HalfSpread(const Gripper& g, double grip) {
+  return std::max(FingerReach(g, grip, true), FingerReach(g, grip, false));
+}
+
 /// Adds clearance waypoints where a straight hand path would cross a wall of the new scene.
 std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const SceneView& v, const PlannerSettings& s,
                                  std::vector<std::string>* notes) {
@@ -230,7 +250,7 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
     const bool hold = IsHold(step);
     // the fingers open as wide as this step or the next one (which starts where this ends) sets them
     double grip = std::min(step.gripper, i + 1 < steps.size() ? steps[i + 1].gripper : step.gripper);
-    side_y = g.finger_open - (std::clamp(grip, -1.0, 1.0) + 1) / 2 * g.right_range + g.pad_half[1] + s.wall_margin;
+    side_y = HalfSpread(g, grip) + s.wall_margin;
     Vec3 target = hold ? prev : Add(v.Position(step.entity), step.offset);
     // a target inside the wall (the hand itself, not its fingers, which may touch it): shorten
     // its horizontal standoff from the entity until the hand clears the wall
@@ -271,6 +291,50 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
         b.offset = {end_x, far_y + 0.05, prev[2]};
         a.purpose = b.purpose = "go around the wall";
         notes->push_back("added two waypoints around the wall's end at x = " + std::to_string(end_x).substr(0, 6));
+        // a push of a part that stands beyond the wall: come back onto the push's own line in the
+        // gap between the wall and the part, so that the push meets the part head on instead of
+        // sweeping into it from the side. The fingers close as far as they must to fit the gap;
+        // the hand's base, wider than the fingers, cannot follow them into it below the wall's
+        // top, so where the push ran at such a height the fingers push at the part's point
+        // instead, with the base above the wall (the push keeps its own gripper command)
+        if (step.primitive == "push" && !step.entity.empty()) {
+          const Vec3 part = v.Position(step.entity);
+          const double wall_y = from_low_y ? hi[1] : lo[1];
+          const double gap = from_low_y ? part[1] - wall_y : wall_y - part[1];
+          // coming from low y the fingers' rear one is the right finger (on -y)
+          auto rear = [&](double grip) { return FingerReach(g, grip, !from_low_y); };
+          auto front = [&](double grip) { return FingerReach(g, grip, from_low_y); };
+          auto fits = [&](double grip) { return gap >= rear(grip) + front(grip) + 2 * kGapClearance; };
+          const double grip = fits(step.gripper) ? step.gripper : 1.0;  // 1: closed
+          const double base_low = kHandBaseCenter[2] - kHandBaseHalf[2];  // the base's underside above the hand
+          auto base_clears = [&](double z) { return z + base_low >= hi[2] + kGapClearance; };
+          const double z = base_clears(target[2]) ? target[2] : std::max(target[2], part[2] + g.tip_offset);
+          if (gap > 0 && fits(grip) && base_clears(z)) {
+            // the fingers in the middle of the gap, as much room before them as behind
+            const double sign = from_low_y ? 1 : -1;
+            const double gap_y = wall_y + sign * (rear(grip) + (gap - rear(grip) - front(grip)) / 2);
+            a.offset = {end_x, prev[1], z};
+            b.offset = {end_x, gap_y, z};
+            b.tolerance = kGapClearance;  // into the gap before moving along it
+            PlanStep c = b;
+            c.offset = {target[0], gap_y, z};
+            c.purpose = "come onto the push's line behind the wall";
+            a.gripper = b.gripper = c.gripper = grip;
+            std::string note = "and one on the push's line between the wall and '" + step.entity + "' at y = " +
+                               std::to_string(gap_y).substr(0, 5);
+            if (grip != step.gripper) note += ", the fingers closed to fit the gap";
+            if (z != target[2]) {
+              note += "; the push raised " + std::to_string(z - target[2]).substr(0, 5) +
+                      " m so that the hand's base passes over the wall";
+              step.offset[2] += z - target[2];
+            }
+            notes->push_back(note);
+            out.push_back(a);
+            out.push_back(b);
+            out.push_back(c);
+            break;
+          }
+        }
       } else {
         double z = hi[2] + below + s.wall_margin;
         a.primitive = b.primitive = "move";
@@ -421,13 +485,12 @@ Basis MotionFrame(const Vec3& m) {
   return b;
 }
 
-/// The two fingers of the hand at `hand` with gripper command `grip` (-1 open, +1 closed): a box
+/// The two fingers of the hand at `hand` with gripper command `grip` (<= 0 open, +1 closed): a box
 /// per finger, its claw and pad (demogen/scene.h Gripper), as centre and half extents.
 std::array<std::pair<Vec3, Vec3>, 2> Fingers(const Gripper& g, const Vec3& hand, double grip) {
-  const double closed = (std::clamp(grip, -1.0, 1.0) + 1) / 2;
   const Vec3 half{g.pad_half[0], 2 * g.pad_half[1], g.pad_half[2]};
-  const double right = -g.finger_open + closed * g.right_range + g.pad_half[1];
-  const double left = g.finger_open - closed * g.left_range - g.pad_half[1];
+  const double right = -g.finger_open + ClosedTravel(g, grip, false) + g.pad_half[1];
+  const double left = g.finger_open - ClosedTravel(g, grip, true) - g.pad_half[1];
   return {{{Add(hand, {0, right, 0}), half}, {Add(hand, {0, left, 0}), half}}};
 }
 

@@ -497,10 +497,10 @@ Status BulletSimulator::BuildGripper() {
   // hand: the gripper base (spec §3.2 bounding box above the fingers)
   Geom base;
   base.type = GeomType::kBox;
-  base.size = {0.0335, 0.0525, 0.027};
+  base.size = kHandBaseHalf;
   base.friction = 1.0;
   hand_rigid_ = make(config_.hand_mass, {{btTransform(btQuaternion::getIdentity(),
-                                                      btVector3(-0.0075, -0.0005, 0.066)),
+                                                      btVector3(kHandBaseCenter[0], kHandBaseCenter[1], kHandBaseCenter[2])),
                                           base}});
   // fingers: claw and pad, the pad 3 mm toward the centre, origins at the claw centres
   for (int f = 0; f < 2; ++f) {

@@ -24,9 +24,6 @@ constexpr const char* kObjectSolref = "0.01 1";
 constexpr const char* kObjectSolimp = "0.99 0.99 0.01";
 constexpr const char* kPadSolimp = "0.95 0.99 0.01";
 
-// the gripper base (MetaWorld's right_hand mesh) as a box, relative to the hand origin
-constexpr Vec3 kHandBaseHalf{0.0335, 0.0525, 0.027};
-constexpr Vec3 kHandBaseCenter{-0.0075, -0.0005, 0.066};
 constexpr double kFingerArmature = 100;
 constexpr double kFingerDamping = 1000;
 constexpr double kTipSiteRadius = 0.01;

@@ -92,6 +92,12 @@ struct Gripper {
   double tip_offset = 0.045;           // fingertip below the hand origin
 };
 
+/// The gripper's base above the fingers (MetaWorld's right_hand mesh as a box), in the hand's
+/// frame: its centre and half extents. Every backend builds it so; it is wider across the hand
+/// than the fingers, so a planner that fits the hand into a gap keeps it in view.
+inline constexpr Vec3 kHandBaseCenter{-0.0075, -0.0005, 0.066};
+inline constexpr Vec3 kHandBaseHalf{0.0335, 0.0525, 0.027};
+
 struct Physics {
   double timestep = 0.0025;
   int substeps = 5;
