@@ -309,7 +309,7 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
           const double base_low = kHandBaseCenter[2] - kHandBaseHalf[2];  // the base's underside above the hand
           auto base_clears = [&](double z) { return z + base_low >= hi[2] + kGapClearance; };
           const double z = base_clears(target[2]) ? target[2] : std::max(target[2], part[2] + g.tip_offset);
-          if (gap > 0 && fits(grip) && base_clears(z)) {
+          if (fits(grip) && base_clears(z)) {
             // the fingers in the middle of the gap, as much room before them as behind
             const double sign = from_low_y ? 1 : -1;
             const double gap_y = wall_y + sign * (rear(grip) + (gap - rear(grip) - front(grip)) / 2);
@@ -356,7 +356,7 @@ std::vector<PlanStep> ClearWalls(const std::vector<PlanStep>& steps, const Scene
 /// How far a hand path keeps from a slab, per axis: the fingers beside the hand when open and
 /// below it, plus the margin.
 Vec3 HandClearance(const Gripper& g, double margin) {
-  return {g.pad_half[0] + margin, g.finger_open + g.pad_half[1] + margin, g.tip_offset + g.pad_half[2] + margin};
+  return {g.pad_half[0] + margin, HalfSpread(g, -1) + margin, g.tip_offset + g.pad_half[2] + margin};
 }
 
 /// Where a step sends the hand in scene `v`, having been at `from` (a hold stays there).
