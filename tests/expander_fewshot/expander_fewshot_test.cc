@@ -712,6 +712,67 @@ TEST_F(FewShotTest, AFreeObjectDraggedByOneFingerIsDraggedByAFingerWhereTheGoalF
   EXPECT_NEAR(Norm(Sub(carried({0, 0, 0}), Vec3{0, 0, 0.035})), 0, 1e-9);
 }
 
+// CoasterScene with a shelf, a fixed 20 x 2 cm board 4 cm high standing 15 cm from the
+// coaster's centre along `side` (a unit vector in the table plane), turned with it
+Scene ShelfScene(Vec3 toward, Vec3 side) {
+  Scene scene = CoasterScene(toward);
+  Body shelf;
+  shelf.name = "shelf";
+  const double yaw = std::atan2(side[1], side[0]) - std::atan2(1.0, 0.0);  // the board's y along `side`
+  shelf.pose.pos = Add(scene.bodies[0].pose.pos, Vec3{0.15 * side[0], 0.15 * side[1], 0.005});
+  shelf.pose.quat = AxisAngle({0, 0, 1}, yaw);
+  Geom board;
+  board.name = "shelf_board";
+  board.size = {0.1, 0.01, 0.02};
+  shelf.geoms.push_back(board);
+  scene.bodies.push_back(shelf);
+  return scene;
+}
+
+TEST_F(FewShotTest, APointOfTheWorldAnExampleDraggedItsObjectToIsCarriedInTheFrameOfTheFixtureBesideIt) {
+  // the example drags the coaster away from the shelf behind it (+y) to a point of the world
+  // 10 cm to the side and 10 cm forward of where the coaster stood, whatever its goal, then on
+  // to the goal marker
+  const Vec3 start{0, 0.7, 0.015};
+  PlanningKnowledge k;
+  k.tasks = {{"drag-coaster", "coaster", "slide the coaster"}};
+  k.examples = {PlanExample{k.tasks[0], ShelfScene({0, -1, 0}, {0, 1, 0}),
+                            MotionPlan{"drag-coaster",
+                                       {StepTo("move", "coaster_centre", {0, 0, 0.1}, -1),
+                                        StepTo("descend", "coaster_centre", {0, 0, 0.035}, -1),
+                                        StepTo("push", "", Add(start, Vec3{0.1, -0.1, 0.035}), -1),
+                                        StepTo("push", "goal", {0, 0, 0.035}, -1)},
+                                       ""}}};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto p = expander_->Expand("slide the coaster");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  auto point = [&](const Scene& scene) {
+    auto plan = expander_->Plan(*p, scene);
+    EXPECT_TRUE(plan.ok()) << plan.status().ToString();
+    if (!plan.ok()) return Vec3{1, 1, 1};
+    EXPECT_EQ(plan->steps.size(), 4u) << plan->rationale;
+    if (plan->steps.size() != 4) return Vec3{1, 1, 1};
+    EXPECT_EQ(plan->steps[2].entity, "") << "still a point of the world";
+    return plan->steps[2].offset;
+  };
+  // the example's own scene: the point itself
+  EXPECT_NEAR(Norm(Sub(point(k.examples[0].scene), Add(start, Vec3{0.1, -0.1, 0.035}))), 0, 1e-9);
+  // the shelf a quarter turn round (at the coaster's -x), the goal where it was: the point turns
+  // with the shelf, not with the goal (which has not turned)
+  EXPECT_NEAR(Norm(Sub(point(ShelfScene({0, -1, 0}, {-1, 0, 0})), Add(start, Vec3{0.1, 0.1, 0.035}))), 0, 1e-9);
+  // the coaster elsewhere on the table: the point goes with it
+  Scene moved = ShelfScene({0, -1, 0}, {0, 1, 0});
+  for (Body& b : moved.bodies) b.pose.pos[0] += 0.2;
+  for (Site& site : moved.sites) site.pos[0] += site.body.empty() ? 0.2 : 0;
+  EXPECT_NEAR(Norm(Sub(point(moved), Add(start, Vec3{0.3, -0.1, 0.035}))), 0, 1e-9);
+  // no fixture in either scene: the point turns with the coaster's goal frame (the goal a
+  // quarter turn round, toward +x)
+  k.examples[0].scene = CoasterScene({0, -1, 0});
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  EXPECT_NEAR(Norm(Sub(point(CoasterScene({1, 0, 0})), Add(start, Vec3{0.1, 0.1, 0.035}))), 0, 1e-9);
+  EXPECT_NEAR(Norm(Sub(point(CoasterScene({0, -1, 0})), Add(start, Vec3{0.1, -0.1, 0.035}))), 0, 1e-9);
+}
+
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {
   auto p = expander_->Plan(ExpandedPrompt{}, Scene{});
   EXPECT_EQ(p.status().code(), StatusCode::kFailedPrecondition);

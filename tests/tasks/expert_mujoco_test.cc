@@ -284,6 +284,48 @@ TEST_F(ExpertMujocoTest, ADerivedPlanEndsWhereTheTaskIsDoneAndChangesTheFingersO
   EXPECT_GT(first_push(*moving)->gripper, 0) << "the fingers are closed by the time the hand pushes";
 }
 
+TEST_F(ExpertMujocoTest, AnObjectDraggedToAPointTheExpertFixesWhateverTheGoalIsDraggedToThatPointOfTheWorld) {
+  // plate-slide-back's expert drags the plate out of its cabinet toward (0.15, 0.55) until the
+  // hand is past y = 0.6, whatever the goal, then sweeps it along -x through the goal
+  TaskDefinition task = **suite_->Find("plate-slide-back");
+  ASSERT_GE(task.expert.phases.size(), 5u);
+  auto env = TaskEnv::Create(*sim_, task);
+  ASSERT_TRUE(env.ok()) << env.status().ToString();
+  auto first_push = [](const MotionPlan& plan) {
+    return std::find_if(plan.steps.begin(), plan.steps.end(), [](const PlanStep& s) { return s.primitive == "push"; });
+  };
+  auto plan = DeriveExamplePlan(*env, 0);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  auto drag = first_push(*plan);
+  ASSERT_NE(drag, plan->steps.end());
+  EXPECT_EQ(drag->entity, "") << "a point of the world";
+  EXPECT_NEAR(drag->offset[1], 0.6, 0.01) << "where the expert's phase ended";
+  EXPECT_GT(drag->offset[0], 0.05) << "on the way to x = 0.15";
+  // the sweep aims 10 cm ahead of the hand (a direction, not a place) and ends at success: at
+  // the goal marker
+  EXPECT_EQ(plan->steps.back().entity, "goal");
+
+  // the same drag toward a point that moves with the goal: relative to the goal marker
+  auto follows = Expression::Parse("vec(goal.x + 0.15, 0.55, hand.z)");
+  ASSERT_TRUE(follows.ok());
+  task.expert.phases[3].target = *follows;
+  auto goal_env = TaskEnv::Create(*sim_, task);
+  ASSERT_TRUE(goal_env.ok());
+  auto goal_plan = DeriveExamplePlan(*goal_env, 0);
+  ASSERT_TRUE(goal_plan.ok()) << goal_plan.status().ToString();
+  ASSERT_NE(first_push(*goal_plan), goal_plan->steps.end());
+  EXPECT_EQ(first_push(*goal_plan)->entity, "goal");
+
+  // a phase's aim can be asked for whether or not its test holds, and only for its phases
+  Expert expert(task);
+  std::vector<double> obs(ObservationLayout::kSize, 0.0);
+  obs[ObservationLayout::kGoal] = 0.05;
+  auto aim = expert.Target(obs, 3);
+  ASSERT_TRUE(aim.ok()) << aim.status().ToString();
+  EXPECT_NEAR((*aim)[0], 0.2, 1e-9);
+  EXPECT_EQ(expert.Target(obs, 9).status().code(), StatusCode::kInvalidArgument);
+}
+
 TEST_F(ExpertMujocoTest, AnExpertThatFailsAtTheExampleLayoutDerivesNoPlan) {
   TaskDefinition task = **suite_->Find("drawer-open");
   task.expert.phases.resize(1);

@@ -64,9 +64,17 @@ Expected<std::vector<double>> Expert::Act(const std::vector<double>& obs) const 
   return action;
 }
 
-Expected<Vec3> Expert::Target(const std::vector<double>& obs) const {
+Expected<Vec3> Expert::Target(const std::vector<double>& obs, std::optional<int> in_phase) const {
   DEMOGEN_ASSIGN_OR_RETURN(Environment env, PointsFor(obs));
-  DEMOGEN_ASSIGN_OR_RETURN(int index, PhaseIn(env));
+  int index = 0;
+  if (in_phase) {
+    if (*in_phase < 0 || *in_phase >= static_cast<int>(task_->expert.phases.size())) {
+      return InvalidArgumentError(task_->source_file + ": the expert has no phase " + std::to_string(*in_phase));
+    }
+    index = *in_phase;
+  } else {
+    DEMOGEN_ASSIGN_OR_RETURN(index, PhaseIn(env));
+  }
   auto target = task_->expert.phases[static_cast<size_t>(index)].target.EvaluateVec(env);
   if (!target.ok()) {
     return target.status().WithPrefix(task_->source_file + ": expert.phases[" + std::to_string(index) + "].target");

@@ -26,12 +26,37 @@ constexpr double kAcrossTableMargin = 0.05;  // x and y targets stay this far in
 constexpr double kAimReached = 0.05;    // an aim the hand came this near was a place to go
 constexpr double kToleranceSlack = 0.005;
 
+constexpr double kProbe = 0.05;       // how far the goal, the object or the hand are moved to ask what an aim reads
+constexpr double kFollows = 1e-3;     // an aim that moves less than this when they move does not read them
+
 struct Sample {
   int phase = 0;
   double grip = 0;  // the gripper command of the step that led here
   Vec3 aim{0, 0, 0};  // where the expert's phase aimed the hand at that step
+  bool fixed_aim = false;         // the aim reads neither the goal, the object nor the hand's place on the table
+  bool phase_reads_goal = false;  // with the goal elsewhere the expert would be in another phase
   Readout readout;  // after the step
 };
+
+// an observation with the goal, the object or the hand moved across the table
+std::vector<double> Moved(const std::vector<double>& obs, size_t at) {
+  std::vector<double> moved = obs;
+  moved[at] += kProbe;
+  moved[at + 1] += kProbe;
+  return moved;
+}
+
+// would the expert's phase aim the hand at the same point were the goal, the object or the hand
+// elsewhere on the table? The observation is changed, not the scene, and the phase is kept: its
+// target expression either reads them or it does not (a hand's height may be read: "stay at
+// this height")
+Expected<bool> AimIsFixed(const Expert& expert, const std::vector<double>& obs, int phase, const Vec3& aim) {
+  for (size_t at : {ObservationLayout::kGoal, ObservationLayout::kObject, ObservationLayout::kHand}) {
+    DEMOGEN_ASSIGN_OR_RETURN(Vec3 other, expert.Target(Moved(obs, at), phase));
+    if (Norm(Sub(other, aim)) > kFollows) return false;
+  }
+  return true;
+}
 
 int GripSign(double g) { return g > kGripDeadband ? 1 : (g < -kGripDeadband ? -1 : 0); }
 
@@ -61,6 +86,16 @@ std::vector<Vec3> PointsOf(const Scene& scene, const Readout& r, int body) {
   return pts;
 }
 
+// does the segment [begin, end) end at a point of the world whatever the goal and the object? Its
+// aims are fixed throughout, and it ends near its aim or where the expert changes phase by a
+// test that does not read the goal (a run that ends at success ends where the goal is)
+bool FixedPoint(const std::vector<Sample>& run, size_t begin, size_t end, bool aimed) {
+  for (size_t i = begin; i < end; ++i) {
+    if (!run[i].fixed_aim) return false;
+  }
+  return aimed || (end < run.size() && !run[end].phase_reads_goal);
+}
+
 double Moved(const Scene& scene, const Readout& a, const Readout& b, int body) {
   std::vector<Vec3> pa = PointsOf(scene, a, body), pb = PointsOf(scene, b, body);
   double m = 0;
@@ -77,6 +112,10 @@ Vec3 EntityAt(const Scene& scene, const Readout& r, const std::string& entity) {
 }
 
 bool FreeBody(const Body& b) { return b.joints.size() == 1 && b.joints[0].type == JointType::kFree; }
+
+// a body that moves about the table rather than along one joint: a free joint, or several (a
+// plate on two slides)
+bool Loose(const Body& b) { return !b.joints.empty() && !(b.joints.size() == 1 && b.joints[0].type != JointType::kFree); }
 
 std::string Fmt(double v) {
   std::ostringstream s;
@@ -101,13 +140,15 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     DEMOGEN_ASSIGN_OR_RETURN(int phase, expert.Phase(obs));
     DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert.Act(obs));
     DEMOGEN_ASSIGN_OR_RETURN(Vec3 aim, expert.Target(obs));
+    DEMOGEN_ASSIGN_OR_RETURN(bool fixed_aim, AimIsFixed(expert, obs, phase, aim));
+    DEMOGEN_ASSIGN_OR_RETURN(int goal_elsewhere, expert.Phase(Moved(obs, ObservationLayout::kGoal)));
     DEMOGEN_ASSIGN_OR_RETURN(StepResult r, env.Step(action));
     DEMOGEN_ASSIGN_OR_RETURN(Readout readout, env.simulator().Read());
     obs = std::move(r.observation);
     if (success) ++after;
     if (!success && r.success) succeeded = run.size();
     success = success || r.success;
-    run.push_back({phase, action[3], aim, std::move(readout)});
+    run.push_back({phase, action[3], aim, fixed_aim, goal_elsewhere != phase, std::move(readout)});
   }
   if (!success) {
     return FailedPreconditionError("the scripted expert of '" + task.info.name + "' (" + task.source_file +
@@ -261,6 +302,11 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     if (contact) step.primitive = FreeBody(scene.bodies[static_cast<size_t>(body)]) ? "slide" : "push";
     else if (-travel[2] > 0.5 * Norm(travel) && Norm(travel) > 0.01) step.primitive = "descend";
     else step.primitive = "move";
+    // a free object dragged to a point the expert fixed whatever the goal and the object (a
+    // waypoint of the table, not of the task's layout) is dragged to that point of the world
+    if (contact && Loose(scene.bodies[static_cast<size_t>(body)]) && FixedPoint(run, seg.begin, seg.end, aimed)) {
+      step.entity = "";
+    }
     step.offset = Sub(hand_end, EntityAt(scene, before, step.entity));
     // a target the hand can be sent to: inside the mocap box where the plan's check puts it (the
     // entity where the run started, plus the offset)

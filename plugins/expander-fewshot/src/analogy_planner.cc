@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -18,6 +19,7 @@ constexpr double kOtherAxisPenalty = 4;  // an example moving its object along a
 constexpr int kSegmentSamples = 50;  // points checked along a straight hand path
 constexpr int kWaypointSteps = 150;  // control steps allowed to reach an added waypoint
 constexpr double kGapClearance = 0.005;  // free space each side of the fingers in a gap behind a wall (metres)
+constexpr double kFixtureReach = 0.2;  // a fixture farther than this from a free object across the table does not frame it
 
 std::string Format(const Vec3& v) {
   std::ostringstream s;
@@ -456,6 +458,33 @@ bool InPart(const Scene& scene, size_t i, int part) {
   return false;
 }
 
+/// The frame of the fixture nearest a free object: the body, fixed to the world (no joint on it or
+/// above it), whose colliding geoms come nearest the object's point across the table, not
+/// counting geoms that stay below the point (what the object rests on). Its world rotation, or
+/// nullopt when no such geom lies within kFixtureReach.
+std::optional<Quat> FixtureFrame(const SceneView& v, const std::string& object) {
+  const Scene& scene = v.scene();
+  const Vec3 at = v.Position(object);
+  double nearest = kFixtureReach;
+  std::optional<Quat> frame;
+  for (size_t b = 0; b < scene.bodies.size(); ++b) {
+    bool fixed = true;
+    for (int k = static_cast<int>(b); k >= 0 && fixed; k = FindBody(scene, scene.bodies[static_cast<size_t>(k)].parent)) {
+      fixed = scene.bodies[static_cast<size_t>(k)].joints.empty();
+    }
+    if (!fixed) continue;
+    for (const Geom& g : scene.bodies[b].geoms) {
+      if (!g.collide) continue;
+      const WorldBox box = BoundingBox(v.BodyPose(static_cast<int>(b)), g);
+      if (box.hi[2] <= at[2]) continue;  // under the object
+      const double dx = std::max({box.lo[0] - at[0], 0.0, at[0] - box.hi[0]});
+      const double dy = std::max({box.lo[1] - at[1], 0.0, at[1] - box.hi[1]});
+      if (const double d = std::hypot(dx, dy); d < nearest) nearest = d, frame = v.BodyPose(static_cast<int>(b)).quat;
+    }
+  }
+  return frame;
+}
+
 /// The world boxes of the colliding geoms of body `body` and every body under it; of every body
 /// of the scene when `body` < 0.
 std::vector<WorldBox> PartBoxes(const SceneView& v, int body) {
@@ -832,6 +861,7 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
 
   // offsets in the frame of each entity's articulation
   std::vector<PlanStep> adapted;
+  std::vector<bool> carried(ex.plan.steps.size(), false);  // moved into this scene's frames
   for (size_t i = 0; i < ex.plan.steps.size(); ++i) {
     const PlanStep& s = ex.plan.steps[i];
     PlanStep n = s;
@@ -839,7 +869,21 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
       adapted.push_back(n);  // dropped below, its detour being unplaceable here
       continue;
     }
+    if (s.entity.empty() && !object.empty() && joint_entity.empty()) {
+      // a point of the world the example dragged its object to, whatever its goal: carried from
+      // where the object stood when the plan began, in the frame of the fixture nearest it (the
+      // structure the point was chosen by), else in the object's goal frame (rule 9)
+      FrameMap f;
+      const std::optional<Quat> from = FixtureFrame(ev, object), to = FixtureFrame(nv, object);
+      f.from = from && to ? *from : GoalFrame(ev, object);
+      f.to = from && to ? *to : GoalFrame(nv, object);
+      n.offset = Add(nv.Position(object), f.Apply(Sub(s.offset, ev.Position(object))));
+      carried[i] = true;
+      adapted.push_back(n);
+      continue;
+    }
     if (!s.entity.empty()) {
+      carried[i] = true;
       FrameMap f;
       Articulation a = ev.ArticulationOf(s.entity);
       if (a.kind == Articulation::Kind::kJoint) {
@@ -901,8 +945,7 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
       if (const Vec3 other = Sub(turned, finger(1 - k)); Norm(other) + 1e-9 < Norm(shift)) shift = other;
       shift[2] = 0;
       for (size_t i = 0; i < adapted.size(); ++i) {
-        const PlanStep& s = ex.plan.steps[i];
-        if (!unplaceable(i) && !s.entity.empty()) adapted[i].offset = Add(adapted[i].offset, shift);
+        if (carried[i]) adapted[i].offset = Add(adapted[i].offset, shift);
       }
       c.notes.push_back("the example touched '" + touch.entity + "' with one finger on it, which the turned hand would barely touch; it moves " +
                         Format(shift) + " for a finger to land where the turned contact is");

@@ -28,8 +28,10 @@ class Expert {
   /// The index of the phase Act would use (for tests and tools).
   Expected<int> Phase(const std::vector<double>& observation) const;
 
-  /// The waypoint the phase Act would use aims the hand at.
-  Expected<Vec3> Target(const std::vector<double>& observation) const;
+  /// The waypoint the phase Act would use aims the hand at; with `in_phase`, the waypoint that
+  /// phase aims at for this observation, whether or not its `when` holds (InvalidArgument for a
+  /// phase the expert lacks).
+  Expected<Vec3> Target(const std::vector<double>& observation, std::optional<int> in_phase = std::nullopt) const;
 
  private:
   Expected<Environment> PointsFor(const std::vector<double>& observation) const;

@@ -24,6 +24,14 @@
 //     for a segment in contact, when the body moved toward the goal marker over the run, the
 //     goal marker; with no manipulated body, the goal marker (or the world when there is none).
 //     The offset is taken from the entity where it was when the segment began.
+//   - Except a point of the world: a segment in contact that drags a loose body (a free joint,
+//     or several joints: a plate on two slides) toward aims that read neither the goal, the
+//     object nor the hand's place on the table (asked by evaluating the phase's target with each
+//     of them moved 5 cm in the observation), and that ends near its aim or where the expert
+//     changes phase by a test that does not read the goal, goes to that point of the world
+//     (entity ""): the expert fixed it whatever the layout (plate-slide-back drags the plate
+//     toward (0.15, 0.55) until the hand is past y = 0.6). A planner carries such a point from
+//     where the object stood (expander-fewshot, rule 9).
 //   - Primitive from what happened: "push" when the segment moved a jointed body, "slide" when
 //     it moved a free one, "descend" for a free move mostly downward, else "move". Gripper: the
 //     segment's mean command (a free move during which the sign changed keeps the old one and
@@ -50,7 +58,7 @@ namespace demogen::core::tasks {
 
 /// The revision of the rules above: raised whenever a change to them changes the plans they
 /// derive. A stage cache keys generated demos by it (the engine's code is not otherwise hashed).
-inline constexpr int kDerivationRevision = 3;
+inline constexpr int kDerivationRevision = 4;
 
 struct DerivationSettings {
   int min_segment = 3;
