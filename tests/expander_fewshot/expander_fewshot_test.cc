@@ -753,6 +753,7 @@ TEST_F(FewShotTest, APointOfTheWorldAnExampleDraggedItsObjectToIsCarriedInTheFra
     EXPECT_EQ(plan->steps.size(), 4u) << plan->rationale;
     if (plan->steps.size() != 4) return Vec3{1, 1, 1};
     EXPECT_EQ(plan->steps[2].entity, "") << "still a point of the world";
+    EXPECT_THAT(plan->rationale, HasSubstr("step 3 goes to a point of the example's world"));
     return plan->steps[2].offset;
   };
   // the example's own scene: the point itself
@@ -760,6 +761,7 @@ TEST_F(FewShotTest, APointOfTheWorldAnExampleDraggedItsObjectToIsCarriedInTheFra
   // the shelf a quarter turn round (at the coaster's -x), the goal where it was: the point turns
   // with the shelf, not with the goal (which has not turned)
   EXPECT_NEAR(Norm(Sub(point(ShelfScene({0, -1, 0}, {-1, 0, 0})), Add(start, Vec3{0.1, 0.1, 0.035}))), 0, 1e-9);
+  EXPECT_THAT(expander_->Plan(*p, ShelfScene({0, -1, 0}, {-1, 0, 0}))->rationale, HasSubstr("the fixture 'shelf' beside it"));
   // the coaster elsewhere on the table: the point goes with it
   Scene moved = ShelfScene({0, -1, 0}, {0, 1, 0});
   for (Body& b : moved.bodies) b.pose.pos[0] += 0.2;

@@ -458,15 +458,15 @@ bool InPart(const Scene& scene, size_t i, int part) {
   return false;
 }
 
-/// The frame of the fixture nearest a free object: the body, fixed to the world (no joint on it or
-/// above it), whose colliding geoms come nearest the object's point across the table, not
-/// counting geoms that stay below the point (what the object rests on). Its world rotation, or
-/// nullopt when no such geom lies within kFixtureReach.
-std::optional<Quat> FixtureFrame(const SceneView& v, const std::string& object) {
+/// The fixture nearest a free object: the body, fixed to the world (no joint on it or above it),
+/// whose colliding geoms come nearest the object's point across the table, not counting geoms
+/// that stay below the point (what the object rests on). Its index, or nullopt when no such
+/// geom lies within kFixtureReach.
+std::optional<int> NearestFixture(const SceneView& v, const std::string& object) {
   const Scene& scene = v.scene();
   const Vec3 at = v.Position(object);
   double nearest = kFixtureReach;
-  std::optional<Quat> frame;
+  std::optional<int> fixture;
   for (size_t b = 0; b < scene.bodies.size(); ++b) {
     bool fixed = true;
     for (int k = static_cast<int>(b); k >= 0 && fixed; k = FindBody(scene, scene.bodies[static_cast<size_t>(k)].parent)) {
@@ -479,10 +479,10 @@ std::optional<Quat> FixtureFrame(const SceneView& v, const std::string& object) 
       if (box.hi[2] <= at[2]) continue;  // under the object
       const double dx = std::max({box.lo[0] - at[0], 0.0, at[0] - box.hi[0]});
       const double dy = std::max({box.lo[1] - at[1], 0.0, at[1] - box.hi[1]});
-      if (const double d = std::hypot(dx, dy); d < nearest) nearest = d, frame = v.BodyPose(static_cast<int>(b)).quat;
+      if (const double d = std::hypot(dx, dy); d < nearest) nearest = d, fixture = static_cast<int>(b);
     }
   }
-  return frame;
+  return fixture;
 }
 
 /// The world boxes of the colliding geoms of body `body` and every body under it; of every body
@@ -874,10 +874,14 @@ Candidate Adapt(const PlanExample& ex, const Target& target, const SceneView& nv
       // where the object stood when the plan began, in the frame of the fixture nearest it (the
       // structure the point was chosen by), else in the object's goal frame (rule 9)
       FrameMap f;
-      const std::optional<Quat> from = FixtureFrame(ev, object), to = FixtureFrame(nv, object);
-      f.from = from && to ? *from : GoalFrame(ev, object);
-      f.to = from && to ? *to : GoalFrame(nv, object);
+      const std::optional<int> from = NearestFixture(ev, object), to = NearestFixture(nv, object);
+      const bool fixtures = from && to;
+      f.from = fixtures ? ev.BodyPose(*from).quat : GoalFrame(ev, object);
+      f.to = fixtures ? nv.BodyPose(*to).quat : GoalFrame(nv, object);
       n.offset = Add(nv.Position(object), f.Apply(Sub(s.offset, ev.Position(object))));
+      c.notes.push_back("step " + std::to_string(i + 1) + " goes to a point of the example's world: carried from where '" + object +
+                        "' stood, in the frame of " +
+                        (fixtures ? "the fixture '" + nv.scene().bodies[static_cast<size_t>(*to)].name + "' beside it" : std::string("its goal direction")));
       carried[i] = true;
       adapted.push_back(n);
       continue;
