@@ -39,7 +39,7 @@ struct Sample {
 };
 
 // an observation with the goal, the object or the hand moved across the table
-std::vector<double> Moved(const std::vector<double>& obs, size_t at) {
+std::vector<double> Probed(const std::vector<double>& obs, size_t at) {
   std::vector<double> moved = obs;
   moved[at] += kProbe;
   moved[at + 1] += kProbe;
@@ -52,7 +52,7 @@ std::vector<double> Moved(const std::vector<double>& obs, size_t at) {
 // this height")
 Expected<bool> AimIsFixed(const Expert& expert, const std::vector<double>& obs, int phase, const Vec3& aim) {
   for (size_t at : {ObservationLayout::kGoal, ObservationLayout::kObject, ObservationLayout::kHand}) {
-    DEMOGEN_ASSIGN_OR_RETURN(Vec3 other, expert.Target(Moved(obs, at), phase));
+    DEMOGEN_ASSIGN_OR_RETURN(Vec3 other, expert.Target(Probed(obs, at), phase));
     if (Norm(Sub(other, aim)) > kFollows) return false;
   }
   return true;
@@ -141,7 +141,7 @@ Expected<MotionPlan> DeriveExamplePlan(TaskEnv& env, uint64_t seed, const Deriva
     DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> action, expert.Act(obs));
     DEMOGEN_ASSIGN_OR_RETURN(Vec3 aim, expert.Target(obs));
     DEMOGEN_ASSIGN_OR_RETURN(bool fixed_aim, AimIsFixed(expert, obs, phase, aim));
-    DEMOGEN_ASSIGN_OR_RETURN(int goal_elsewhere, expert.Phase(Moved(obs, ObservationLayout::kGoal)));
+    DEMOGEN_ASSIGN_OR_RETURN(int goal_elsewhere, expert.Phase(Probed(obs, ObservationLayout::kGoal)));
     DEMOGEN_ASSIGN_OR_RETURN(StepResult r, env.Step(action));
     DEMOGEN_ASSIGN_OR_RETURN(Readout readout, env.simulator().Read());
     obs = std::move(r.observation);

@@ -468,11 +468,7 @@ std::optional<int> NearestFixture(const SceneView& v, const std::string& object)
   double nearest = kFixtureReach;
   std::optional<int> fixture;
   for (size_t b = 0; b < scene.bodies.size(); ++b) {
-    bool fixed = true;
-    for (int k = static_cast<int>(b); k >= 0 && fixed; k = FindBody(scene, scene.bodies[static_cast<size_t>(k)].parent)) {
-      fixed = scene.bodies[static_cast<size_t>(k)].joints.empty();
-    }
-    if (!fixed) continue;
+    if (v.ArticulationOf(scene.bodies[b].name).kind != Articulation::Kind::kStatic) continue;
     for (const Geom& g : scene.bodies[b].geoms) {
       if (!g.collide) continue;
       const WorldBox box = BoundingBox(v.BodyPose(static_cast<int>(b)), g);
