@@ -775,6 +775,113 @@ TEST_F(FewShotTest, APointOfTheWorldAnExampleDraggedItsObjectToIsCarriedInTheFra
   EXPECT_NEAR(Norm(Sub(point(CoasterScene({0, -1, 0})), Add(start, Vec3{0.1, -0.1, 0.035}))), 0, 1e-9);
 }
 
+// A made-up free block (4 cm, a free joint) on the table at (0, 0.6) with a point at its centre,
+// the goal marker on the table at (0, 0.78); with `wall`, a fixed block of wood 10 cm high and
+// 4 cm thick across the way at y 0.7 (too thick for a standing slab, which rule 4 would go
+// round) and, with `lid`, a plank 15 cm up over the goal.
+Scene BlockScene(bool wall, bool lid) {
+  Scene scene;
+  scene.name = "block-scene";
+  Body block;
+  block.name = "block";
+  block.pose.pos = {0, 0.6, 0.02};
+  Joint free;
+  free.name = "block_free";
+  free.type = JointType::kFree;
+  block.joints.push_back(free);
+  Geom cube;
+  cube.name = "block_geom";
+  cube.size = {0.02, 0.02, 0.02};
+  block.geoms.push_back(cube);
+  scene.bodies = {block};
+  auto board = [&](const std::string& name, Vec3 at, Vec3 half) {
+    Body b;
+    b.name = name;
+    b.pose.pos = at;
+    Geom g;
+    g.name = name + "_geom";
+    g.size = half;
+    b.geoms.push_back(g);
+    scene.bodies.push_back(b);
+  };
+  if (wall) board("board", {0, 0.7, 0.05}, {0.15, 0.02, 0.05});
+  if (lid) board("plank", {0, 0.78, 0.155}, {0.1, 0.06, 0.005});
+  Site centre;
+  centre.name = "block_centre";
+  centre.body = "block";
+  Site goal;
+  goal.name = "goal";
+  goal.pos = {0, 0.78, 0.02};
+  scene.sites = {centre, goal};
+  return scene;
+}
+
+TEST_F(FewShotTest, AnActionNoExampleHasOnAFreeObjectIsACarryOverWhatStandsInItsWay) {
+  // the example grasps the block and carries it along the table to the goal; the task to plan
+  // ("put the block ...") has an action no example has
+  PlanningKnowledge k;
+  k.tasks = {{"move-block", "block", "move the block to the goal"}, {"bin-block", "block", "put the block behind the board"}};
+  const std::vector<PlanStep> carry = {StepTo("move", "block_centre", {0, 0, 0.15}, -1), StepTo("descend", "block_centre", {0, 0, 0.03}, -1),
+                                       StepTo("grip", "block_centre", {0, 0, 0}, 1), StepTo("slide", "goal", {0, 0, 0.03}, 1)};
+  k.examples = {PlanExample{k.tasks[0], BlockScene(false, false), MotionPlan{"move-block", carry, ""}}};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto p = expander_->Expand("put the block behind the board");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  ASSERT_EQ(p->task, "bin-block");
+
+  // the board in the way: lifted until the block's bottom is the wall margin (3 cm) above the
+  // board's top (10 cm), the hand 5 cm above the block's bottom as it grasped it; over the
+  // goal at that height; down to where the example's carry ended
+  auto over = expander_->Plan(*p, BlockScene(true, false));
+  ASSERT_TRUE(over.ok()) << over.status().ToString();
+  ASSERT_EQ(over->steps.size(), 6u) << over->rationale;
+  EXPECT_THAT(over->rationale, HasSubstr("composed from few-shot example 'move-block'"));
+  EXPECT_THAT(over->rationale, HasSubstr("meets 'board_geom'"));
+  EXPECT_THAT(over->rationale, HasSubstr("the plan ends holding 'block_centre' there"));
+  const double z = 0.1 + 0.03 + 0.05;
+  EXPECT_EQ(over->steps[3].entity, "");
+  EXPECT_NEAR(Norm(Sub(over->steps[3].offset, Vec3{0, 0.6, z})), 0, 1e-9);
+  EXPECT_EQ(over->steps[4].entity, "goal");
+  EXPECT_NEAR(Norm(Sub(over->steps[4].offset, Vec3{0, 0, z - 0.02})), 0, 1e-9);
+  EXPECT_EQ(over->steps[5].entity, "goal");
+  EXPECT_NEAR(Norm(Sub(over->steps[5].offset, Vec3{0, 0, 0.03})), 0, 1e-9);
+  for (size_t i = 3; i < 6; ++i) EXPECT_EQ(over->steps[i].gripper, 1) << "the fingers stay closed";
+
+  // nothing in the way: the example's own carry
+  auto clear = expander_->Plan(*p, BlockScene(false, false));
+  ASSERT_TRUE(clear.ok()) << clear.status().ToString();
+  ASSERT_EQ(clear->steps.size(), carry.size());
+  EXPECT_EQ(clear->steps[3].entity, "goal");
+  EXPECT_THAT(clear->rationale, HasSubstr("the straight carry is clear"));
+
+  // a plank over the goal, low enough that the block carried over the board meets it: refused,
+  // naming it
+  auto lid = expander_->Plan(*p, BlockScene(true, true));
+  ASSERT_FALSE(lid.ok());
+  EXPECT_THAT(lid.status().message(), HasSubstr("no carry could be composed"));
+  EXPECT_THAT(lid.status().message(), HasSubstr("meets 'plank_geom'"));
+
+  // an example that pushes the block with open fingers has no grasp to carry with: refused,
+  // saying so
+  k.examples[0].plan.steps[2].gripper = -1;
+  k.examples[0].plan.steps[3].gripper = -1;
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto push = expander_->Plan(*p, BlockScene(true, false));
+  ASSERT_FALSE(push.ok());
+  EXPECT_THAT(push.status().message(), HasSubstr("do not close on 'block_centre'"));
+}
+
+TEST_F(FewShotTest, AnActionWordBetweenTheAndAnObjectDescribesTheObject) {
+  Learn({});
+  // "open" in "the open drawer" is what the drawer is, not what to do with it
+  auto close = expander_->Expand("close the open drawer");
+  ASSERT_TRUE(close.ok()) << close.status().ToString();
+  EXPECT_EQ(close->task, "drawer-close");
+  auto open = expander_->Expand("open the drawer");
+  ASSERT_TRUE(open.ok()) << open.status().ToString();
+  EXPECT_EQ(open->task, "drawer-open");
+}
+
 TEST_F(FewShotTest, PlanningBeforeLearningIsAPreconditionError) {
   auto p = expander_->Plan(ExpandedPrompt{}, Scene{});
   EXPECT_EQ(p.status().code(), StatusCode::kFailedPrecondition);

@@ -288,6 +288,31 @@ TEST_F(GenerateCliTest, DemosThatFailTheTaskAreKeptAndCountedNotDropped) {
   EXPECT_EQ(reader->demos().size(), 2u);
 }
 
+TEST_F(GenerateCliTest, ATaskOutsideTheSuiteThatNoExampleCoversIsComposedAndAccomplished) {
+  // the shipped tasks plus two of tests/data/novel_tasks, whose puck must be carried over a
+  // part's wall (into the open drawer) or lifted onto it (onto the closed drawer's cabinet): no
+  // example of either fold puts anything anywhere, so the planner composes push's grasp and
+  // carry with a lift over what stands in the way
+  const fs::path tasks = scratch_ / "tasks";
+  fs::copy(fs::path(DEMOGEN_SOURCE_DIR) / "configs" / "tasks", tasks, fs::copy_options::recursive);
+  for (const char* name : {"puck-into-drawer", "puck-onto-drawer"}) {
+    fs::copy_file(fs::path(DEMOGEN_SOURCE_DIR) / "tests" / "data" / "novel_tasks" / (std::string(name) + ".toml"),
+                  tasks / (std::string(name) + ".toml"));
+  }
+  std::ofstream(tasks / "sets.toml", std::ios::app) << "\nnovel = [\"puck-into-drawer\", \"puck-onto-drawer\"]\n";
+  for (const std::string sentence : {"drop the puck in the open drawer", "put the puck on top of the drawer"}) {
+    const fs::path run = scratch_ / ("run-" + std::to_string(sentence.size()));
+    Result r = Run("generate \"" + sentence + "\" --n 2 --first-seed 9000 --examples fold1,fold2 --width 32 --height 32 --set generate.tasks_dir=" +
+                   tasks.string() + " --out " + run.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    json summary = ReadJson(run / "summary.json");
+    EXPECT_EQ(summary["planned"], 2) << sentence;
+    EXPECT_EQ(summary["accomplished"], 2) << sentence;
+    json rec = ReadJson(run / "records" / "demo_0.json");
+    EXPECT_THAT(rec.dump(), HasSubstr("composed from few-shot example 'push'")) << sentence;
+  }
+}
+
 TEST_F(GenerateCliTest, AnEmptySentenceIsAUsageError) {
   Result r = Run("generate \"\" --n 1 --out " + (scratch_ / "run").string());
   EXPECT_EQ(r.code, 2) << r.output;

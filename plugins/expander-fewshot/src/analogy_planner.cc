@@ -7,6 +7,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "demogen/kinematics.h"
 #include "demogen/plan.h"
@@ -1023,6 +1024,163 @@ void PullApproachesIntoReach(MotionPlan* plan, const SceneView& v, const Planner
   }
 }
 
+// ---- carrying a free object over what stands in its way (geometry only) ----
+
+/// Does the plan's hand close its fingers on the entity of `run` before it moves it, and keep
+/// them closed as it does (a grasp and carry, not a push)?
+bool Grips(const std::vector<PlanStep>& steps, const ContactRun& run) {
+  bool closed = false;
+  for (size_t i = run.first; i > 0 && IsHold(steps[i - 1]); --i) closed = closed || steps[i - 1].gripper > 0;
+  return closed && steps[run.first].gripper > 0;
+}
+
+/// A colliding geom of a scene as a world box, and its name.
+struct Obstacle {
+  WorldBox box;
+  std::string name;
+};
+
+/// The colliding geoms of every body outside part `body`.
+std::vector<Obstacle> ObstaclesTo(const SceneView& v, int body) {
+  const Scene& scene = v.scene();
+  std::vector<Obstacle> out;
+  for (size_t i = 0; i < scene.bodies.size(); ++i) {
+    if (InPart(scene, i, body)) continue;
+    for (const Geom& g : scene.bodies[i].geoms) {
+      if (!g.collide) continue;
+      const WorldBox box = BoundingBox(v.BodyPose(static_cast<int>(i)), g);
+      out.push_back({box, g.name.empty() ? scene.bodies[i].name : g.name});
+    }
+  }
+  return out;
+}
+
+/// A carry to the goal for an action no example has, composed from an example whose hand closed
+/// its fingers on a free object and moved it in contact (rule 10): that example adapted to this
+/// scene as for its own action; where the straight carry brings the object (its boxes, as held
+/// when the carry began) within kGapClearance of another body's geometry, the carry instead
+/// lifts the object straight up until its bottom clears the highest geom in that way by the wall
+/// margin, goes over the carry's end at that height and comes straight down to it. Each leg must
+/// keep the object and the closed fingers clear of every geom; a way that does not is refused.
+/// The examples about the target's object are tried, the best adapted score first; *why collects
+/// each one's reason when none gives a carry.
+std::optional<std::vector<PlanStep>> ComposeCarry(const Target& target, const std::vector<PlanExample>& examples, const SceneView& nv,
+                                                  const Lexicon& lex, const PlannerSettings& settings, std::string* head,
+                                                  std::vector<std::string>* notes, std::string* why) {
+  struct Carry {
+    const PlanExample* ex;
+    Candidate c;
+    ContactRun run;
+  };
+  std::optional<Carry> best;
+  for (const PlanExample& ex : examples) {
+    const TaskWords ew = WordsOf(ex.task, lex);
+    if (ew.object != target.object && !ew.objects.count(target.object)) continue;
+    SceneView ev(ex.scene);
+    ContactRun run;
+    auto no = [&](const std::string& reason) { *why += "\n  " + ex.task.name + ": " + reason; };
+    if (!FindContactRun(ex.plan.steps, ev, &run) || ev.ArticulationOf(run.entity).kind != Articulation::Kind::kFree) {
+      no("its hand moves no free object in contact");
+      continue;
+    }
+    if (!Grips(ex.plan.steps, run)) {
+      no("its fingers do not close on '" + run.entity + "' before it moves it (no grasp to carry with)");
+      continue;
+    }
+    if (!nv.Has(run.entity) || nv.ArticulationOf(run.entity).kind != Articulation::Kind::kFree) {
+      no("'" + run.entity + "' is no free object here");
+      continue;
+    }
+    Candidate c = Adapt(ex, Target{ew.action, target.object, target.context}, nv, lex, settings);
+    ContactRun here;
+    if (!c.refusal.empty()) {
+      no("its carry does not apply here: " + c.refusal);
+      continue;
+    }
+    if (!FindContactRun(c.plan.steps, nv, &here) || here.entity != run.entity || !Grips(c.plan.steps, here)) {
+      no("adapted to this scene, its plan no longer grasps '" + run.entity + "' before moving it");
+      continue;
+    }
+    if (!best || c.score > best->c.score) best = Carry{&ex, std::move(c), here};
+  }
+  if (!best) return std::nullopt;
+
+  const std::vector<PlanStep>& steps = best->c.plan.steps;
+  const ContactRun& run = best->run;
+  const std::vector<Vec3> at = HandPath(steps, nv);
+  const Gripper& g = nv.scene().gripper;
+  const int body = nv.ArticulationOf(run.entity).body;
+  WorldBox held = {{1e9, 1e9, 1e9}, {-1e9, -1e9, -1e9}};
+  for (const WorldBox& b : PartBoxes(nv, body)) {
+    for (size_t k = 0; k < 3; ++k) held.lo[k] = std::min(held.lo[k], b.lo[k]), held.hi[k] = std::max(held.hi[k], b.hi[k]);
+  }
+  const Vec3 grasp = at[run.first], end = at[run.end];
+  const Vec3 half = Scale(Sub(held.hi, held.lo), 0.5);
+  const Vec3 hold = Sub(Scale(Add(held.lo, held.hi), 0.5), grasp);  // the object's centre from the hand
+  const double drop = grasp[2] - held.lo[2];                          // the hand above the object's bottom
+  const std::vector<Obstacle> obstacles = ObstaclesTo(nv, body);
+  const Vec3 grow = Add(half, {kGapClearance, kGapClearance, kGapClearance});
+  const double grip = steps[run.first].gripper;
+  // the geoms a hand leg a -> b brings the held object (or, with fingers, the closed fingers)
+  // near, leaving out what the object rests on at either end (geoms whose top is below its bottom)
+  auto met = [&](const Vec3& a, const Vec3& b, bool fingers) {
+    std::vector<const Obstacle*> out;
+    const double floor = std::min(a[2], b[2]) - drop + 0.001;
+    for (const Obstacle& o : obstacles) {
+      if (o.box.hi[2] <= floor) continue;
+      if (PathMeets(Add(a, hold), Add(b, hold), o.box, grow) || (fingers && FingersMeet(g, a, b, grip, {o.box}, kGapClearance))) {
+        out.push_back(&o);
+      }
+    }
+    return out;
+  };
+  std::vector<const Obstacle*> in_way;
+  for (size_t i = run.first; i < run.end; ++i) {
+    for (const Obstacle* o : met(at[i], at[i + 1], false)) in_way.push_back(o);
+  }
+  const std::string& name = best->ex->task.name;
+  *head = "composed from few-shot example '" + name + "' (\"" + best->ex->task.instruction + "\"): no example about the " +
+          target.object + " does '" + target.action + "'; the example's approach to '" + run.entity + "', its grasp (the fingers close on it " +
+          "before the hand moves it) and its carry, adapted to this scene";
+  notes->insert(notes->end(), best->c.notes.begin(), best->c.notes.end());
+  notes->push_back("no example opens its fingers on an object it carries: the plan ends holding '" + run.entity + "' there");
+  if (in_way.empty()) {
+    notes->push_back("the straight carry is clear of the scene's geometry");
+    return steps;
+  }
+  const Obstacle* top = *std::max_element(in_way.begin(), in_way.end(), [](const Obstacle* a, const Obstacle* b) {
+    return a->box.hi[2] < b->box.hi[2];
+  });
+  const double z = top->box.hi[2] + settings.wall_margin + drop;
+  const Vec3 lift{grasp[0], grasp[1], z}, over{end[0], end[1], z};
+  for (const auto& [a, b, leg] : {std::tuple{grasp, lift, "up"}, std::tuple{lift, over, "across"}, std::tuple{over, end, "down"}}) {
+    if (const auto hit = met(a, b, true); !hit.empty()) {
+      *why += "\n  " + name + ": carried over '" + top->name + "', the way " + leg + " meets '" + hit[0]->name + "'";
+      return std::nullopt;
+    }
+  }
+  const PlanStep& last = steps[run.end - 1];
+  PlanStep up = steps[run.first];
+  up.primitive = "pull";
+  up.entity = "";
+  up.offset = lift;
+  up.max_steps = kWaypointSteps;
+  up.purpose = "lift '" + run.entity + "' clear of '" + top->name + "'";
+  PlanStep across = up;
+  across.entity = last.entity;
+  across.offset = Sub(over, nv.Position(last.entity));
+  across.purpose = "carry '" + run.entity + "' over where it goes";
+  PlanStep down = last;
+  down.max_steps = std::max(last.max_steps, kWaypointSteps);
+  std::vector<PlanStep> out(steps.begin(), steps.begin() + static_cast<long>(run.first));
+  out.insert(out.end(), {up, across, down});
+  out.insert(out.end(), steps.begin() + static_cast<long>(run.end), steps.end());
+  notes->push_back("the straight carry meets '" + top->name + "' (its top at z " + std::to_string(top->box.hi[2]).substr(0, 5) +
+                   "): the object is lifted " + std::to_string(settings.wall_margin * 100).substr(0, 3) +
+                   " cm clear of it, carried over and lowered");
+  return out;
+}
+
 /// Every step's target must be finite and within the hand's reach at plan time.
 Status CheckReachable(const MotionPlan& plan, const SceneView& v, const PlannerSettings& s) {
   const Gripper& g = v.scene().gripper;
@@ -1121,6 +1279,17 @@ Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& sc
       }
     }
   }
+  std::string carry_why;
+  if (best == nullptr && composed.steps.empty()) {
+    // an action no example has on a free object: a carry to the goal (rule 10)
+    std::string head;
+    std::vector<std::string> notes;
+    if (auto steps = ComposeCarry(target, examples, nv, lexicon, settings, &head, &notes, &carry_why)) {
+      composed.steps = std::move(*steps);
+      compose_head = std::move(head);
+      compose_notes = std::move(notes);
+    }
+  }
   if (best == nullptr && composed.steps.empty()) {
     std::string why;
     for (const Candidate& c : candidates) {
@@ -1132,6 +1301,7 @@ Expected<MotionPlan> PlanByAnalogy(const ExpandedPrompt& prompt, const Scene& sc
     return InvalidArgumentError("no few-shot example applies to '" + target.action + " the " + target.object + "' in scene '" +
                                 scene.name + "'" + (why.empty() ? " (none is about the " + target.object + ")" : ":" + why) +
                                 (compose_why.empty() ? "" : "\n  and no pull could be composed:" + compose_why) +
+                                (carry_why.empty() ? "" : "\n  and no carry could be composed:" + carry_why) +
                                 "\n  examples: " + known);
   }
   MotionPlan plan = best != nullptr ? best->plan : composed;

@@ -175,8 +175,14 @@ Reading Lexicon::Read(const std::string& text) const {
   auto add = [](std::vector<std::string>* v, const std::string& w) {
     if (std::find(v->begin(), v->end(), w) == v->end()) v->push_back(w);
   };
-  for (const std::string& w : Normalise(text)) {
+  const std::vector<std::string> words = Normalise(text);
+  for (size_t i = 0; i < words.size(); ++i) {
+    const std::string& w = words[i];
     if (stopwords_.count(w)) continue;
+    // an action word between "the" and an object word describes the object ("the open
+    // drawer"): it is not what the sentence asks for
+    const bool modifier = i > 0 && words[i - 1] == "the" && i + 1 < words.size() && objects_.count(words[i + 1]);
+    if (modifier && actions_.count(w)) continue;
     if (actions_.count(w)) {
       add(&r.actions, w);
     } else if (objects_.count(w)) {
