@@ -861,6 +861,15 @@ TEST_F(FewShotTest, AnActionNoExampleHasOnAFreeObjectIsACarryOverWhatStandsInIts
   EXPECT_THAT(lid.status().message(), HasSubstr("no carry could be composed"));
   EXPECT_THAT(lid.status().message(), HasSubstr("meets 'plank_geom'"));
 
+  // an example whose fingers close 10 cm above the block (and catch it later, coming down as
+  // it carries): the grasp holds nothing to lift, refused
+  k.examples[0].plan.steps[1].offset = {0, 0, 0.1};
+  ASSERT_TRUE(expander_->Learn(k).ok());
+  auto above = expander_->Plan(*p, BlockScene(true, false));
+  ASSERT_FALSE(above.ok());
+  EXPECT_THAT(above.status().message(), HasSubstr("do not hold 'block_centre'"));
+  k.examples[0].plan.steps[1].offset = {0, 0, 0.03};
+
   // an example that pushes the block with open fingers has no grasp to carry with: refused,
   // saying so
   k.examples[0].plan.steps[2].gripper = -1;

@@ -1115,6 +1115,11 @@ std::optional<std::vector<PlanStep>> ComposeCarry(const Target& target, const st
     for (size_t k = 0; k < 3; ++k) held.lo[k] = std::min(held.lo[k], b.lo[k]), held.hi[k] = std::max(held.hi[k], b.hi[k]);
   }
   const Vec3 grasp = at[run.first], end = at[run.end];
+  const std::string& name = best->ex->task.name;
+  if (int k = -1; FingersTouching(g, grasp, steps[run.first].gripper, PartBoxes(nv, body), &k) < 2) {
+    *why += "\n  " + name + ": its fingers close where they do not hold '" + run.entity + "' (not both on it)";
+    return std::nullopt;
+  }
   const Vec3 half = Scale(Sub(held.hi, held.lo), 0.5);
   const Vec3 hold = Sub(Scale(Add(held.lo, held.hi), 0.5), grasp);  // the object's centre from the hand
   const double drop = grasp[2] - held.lo[2];                          // the hand above the object's bottom
@@ -1138,7 +1143,6 @@ std::optional<std::vector<PlanStep>> ComposeCarry(const Target& target, const st
   for (size_t i = run.first; i < run.end; ++i) {
     for (const Obstacle* o : met(at[i], at[i + 1], false)) in_way.push_back(o);
   }
-  const std::string& name = best->ex->task.name;
   *head = "composed from few-shot example '" + name + "' (\"" + best->ex->task.instruction + "\"): no example about the " +
           target.object + " does '" + target.action + "'; the example's approach to '" + run.entity + "', its grasp (the fingers close on it " +
           "before the hand moves it) and its carry, adapted to this scene";
