@@ -243,6 +243,15 @@ TEST_F(LearningCliTest, EvalWritesConsistentResultsVerdictsAndVideos) {
   std::vector<uint64_t> seeds;
   for (const auto& e : reach["per_episode"]) seeds.push_back(e["seed"]);
   EXPECT_EQ(seeds, (std::vector<uint64_t>{1000000, 1000001, 1000002}));
+  // each episode says how near it came (a success within the reach threshold, 5 cm) and where the
+  // hand went: from the reset hand every 10 steps to the last
+  for (const auto& e : reach["per_episode"]) {
+    EXPECT_LE(e["nearest_distance"].get<double>(), 0.05);
+    EXPECT_LE(e["nearest_distance"].get<double>(), e["final_distance"].get<double>());
+    const json& path = e["hand_every_10_steps"];
+    ASSERT_EQ(static_cast<int>(path.size()), 1 + (e["steps"].get<int>() + 9) / 10);
+    EXPECT_NEAR(path[0][1].get<double>(), 0.6, 0.01) << "reach's hand starts at y 0.6";
+  }
 
   // per task: rate, Wilson interval, verdict; the csv says the same
   std::ifstream csv_in(out / "results.csv");

@@ -8,14 +8,18 @@
 // `demogen generate` drew their demonstrations from (seeds 0, 1, ... by default).
 //
 // What it writes into the run directory:
-//   results.json, results.csv, results.md   per task and per group (the ✓/✗ table and rates)
+//   results.json, results.csv, results.md   per task and per group (the ✓/✗ table and rates);
+//                                            results.json also per episode: success, the success
+//                                            distance at its nearest and at the end, the hand's path
 //   videos/<task>/episode_<i>.mp4            rollouts of the first `videos` episodes per task
 //   metrics.jsonl                            one "eval.task" line per task
 #include "eval_job.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -109,12 +113,18 @@ struct EvalSettings {
   bool stop_at_success = true;
 };
 
+constexpr int kPathStride = 10;  // control steps between the hand positions an episode's record keeps
+
 struct EpisodeOutcome {
   uint64_t seed = 0;
   bool success = false;
   int first_success = -1;
   int steps = 0;
   std::string video;  // relative to the run directory; empty when none
+  // what a failed episode came to: the success predicate's distance at its nearest and at the
+  // end, and the hand (obs[0:3]) every kPathStride steps and at the end
+  double nearest = 0, final_distance = 0;
+  std::vector<std::array<double, 3>> hand_path;
 };
 
 // one rollout of the policy; `video_path` empty: no video
@@ -132,6 +142,9 @@ Expected<EpisodeOutcome> RunEpisode(tasks::TaskEnv& env, PolicyLearner& policy, 
     video = std::make_unique<data::VideoWriter>(std::move(v));
   }
   const int horizon = env.task().horizon;
+  auto hand = [](const std::vector<double>& o) { return std::array<double, 3>{o[0], o[1], o[2]}; };
+  out.nearest = std::numeric_limits<double>::infinity();
+  out.hand_path.push_back(hand(obs));
   for (int t = 0; t < horizon; ++t) {
     Observation observation;
     observation.state = obs;
@@ -151,12 +164,16 @@ Expected<EpisodeOutcome> RunEpisode(tasks::TaskEnv& env, PolicyLearner& policy, 
     DEMOGEN_ASSIGN_OR_RETURN(tasks::StepResult step, env.Step(action));
     obs = std::move(step.observation);
     out.steps = t + 1;
+    out.nearest = std::min(out.nearest, step.success_distance);
+    out.final_distance = step.success_distance;
+    if (out.steps % kPathStride == 0) out.hand_path.push_back(hand(obs));
     if (step.success && out.first_success < 0) {
       out.first_success = t + 1;
       out.success = true;
       if (s.stop_at_success) break;
     }
   }
+  if (out.steps % kPathStride != 0) out.hand_path.push_back(hand(obs));
   if (video) {
     // the last frame: the state the final action led to
     DEMOGEN_ASSIGN_OR_RETURN(Image frame, env.simulator().Render(s.camera));
@@ -272,7 +289,15 @@ Status RunEvalJob(JobContext& context) {
     for (const auto& o : outcomes) {
       successes += o.success ? 1 : 0;
       if (o.first_success > 0) firsts.push_back(o.first_success);
-      per_episode.push_back({{"seed", o.seed}, {"success", o.success}, {"first_success", o.first_success}, {"steps", o.steps}});
+      ordered_json path = ordered_json::array();
+      for (const auto& h : o.hand_path) path.push_back({h[0], h[1], h[2]});
+      per_episode.push_back({{"seed", o.seed},
+                             {"success", o.success},
+                             {"first_success", o.first_success},
+                             {"steps", o.steps},
+                             {"nearest_distance", o.nearest},
+                             {"final_distance", o.final_distance},
+                             {"hand_every_" + std::to_string(kPathStride) + "_steps", path}});
       if (!o.video.empty()) video_list.push_back(o.video);
     }
     std::sort(firsts.begin(), firsts.end());
