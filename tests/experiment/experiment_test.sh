@@ -111,6 +111,31 @@ assert kept == ["collect", "generate", "label", "train", "validate"], kept   # t
 print("policy change re-runs only training and evaluation OK")
 PY
 
+# 3c. an ensemble of two policy seeds: the first seed's trainings come from the cache (run 1's),
+# each policy is trained once more with the next seed, and each evaluation acts with both
+run "$work/e" --set experiment.policy_seeds=2
+"$python" - "$work/e/stages.json" <<'PY'
+import json, sys
+stages = json.load(open(sys.argv[1]))
+trains = [s for s in stages if s["job"] == "train" and "labeler" not in s["label"]]
+assert len(trains) == 4, [s["label"] for s in trains]
+assert sorted(s["cached"] for s in trains) == [False, False, True, True], [(s["label"], s["cached"]) for s in trains]
+import tomllib
+for s in trains:
+    seed = tomllib.load(open(s["dir"] + "/stage.toml", "rb"))["policy_learner"].get("config", {}).get("seed", 0)
+    assert seed == (0 if s["cached"] else 1), (s["label"], seed)
+evals = [s for s in stages if s["job"] == "eval"]
+assert len(evals) == 4 and not any(s["cached"] for s in evals), [(s["label"], s["cached"]) for s in evals]
+for e in evals:
+    assert "ensemble" in e["label"], e["label"]
+    members = tomllib.load(open(e["dir"] + "/stage.toml", "rb"))["eval"]["ensemble"]
+    assert len(members) == 1 and members[0].endswith("/checkpoint"), members
+    r = json.load(open(e["dir"] + "/results.json"))
+    assert len(r["ensemble"]) == 1 and r["ensemble"][0] != r["checkpoint"], r["ensemble"]
+assert "an ensemble of 2 training seeds" in open(sys.argv[1].replace("stages.json", "results.md")).read()
+print("an ensemble of policy seeds trains each extra seed and evaluates their mean OK")
+PY
+
 # 3b. robot play for the labeler: one more collect stage, the labeler trained on both, and only
 # what is downstream of the labeler runs again (the experts, generation and the baseline kept)
 run "$work/p" --set experiment.labeler_play=1

@@ -217,10 +217,32 @@ TEST_F(LearningCliTest, TrainNamesTheFileDemoAndKeyOfABrokenDataset) {
   EXPECT_THAT(empty.output, HasSubstr(Dir("empty-datasets").string() + ": the folder holds no *.hdf5 dataset (it holds nothing)"));
 }
 
-// a checkpoint of the fixture policy written by hand: gain 10 toward the goal
-fs::path WriteCheckpoint(const fs::path& path) {
-  std::ofstream(path) << R"({"architecture": "fixture.goal-policy/1", "gain": 10.0, "record": {}})";
+// a checkpoint of the fixture policy written by hand: gain 10 toward the goal (negative: away)
+fs::path WriteCheckpoint(const fs::path& path, double gain = 10.0) {
+  std::ofstream(path) << R"({"architecture": "fixture.goal-policy/1", "gain": )" << gain << R"(, "record": {}})";
   return path;
+}
+
+TEST_F(LearningCliTest, AnEnsembleActsWithTheMeanOfItsPoliciesActions) {
+  const fs::path toward = WriteCheckpoint(Dir("toward.json")), away = WriteCheckpoint(Dir("away.json"), -10.0);
+  auto reach = [&](const std::string& first, const std::string& ensemble, const std::string& name) {
+    const fs::path out = Dir(name);
+    Result r = Cli("eval " + Fixture() + " --checkpoint " + first + " --set 'eval.ensemble=[" + ensemble +
+                   "]' --tasks reach --episodes 3 --videos 0 --out " + out.string());
+    EXPECT_EQ(r.code, 0) << r.output;
+    json results = ReadJson(out / "results.json");
+    return results.is_object() ? results["tasks"]["reach"]["successes"].get<int>() : -1;
+  };
+  // toward the goal twice: as the one policy does
+  EXPECT_EQ(reach(toward.string(), "\"" + toward.string() + "\"", "same"), 3);
+  // toward and away: the mean action is none, the hand stays where the reset left it
+  EXPECT_EQ(reach(toward.string(), "\"" + away.string() + "\"", "opposed"), 0);
+  EXPECT_EQ(reach(away.string(), "", "away"), 0);
+  // a member that does not exist is named
+  Result missing = Cli("eval " + Fixture() + " --checkpoint " + toward.string() + " --set 'eval.ensemble=[\"" +
+                       Dir("nothing.json").string() + "\"]' --tasks reach --episodes 1 --out " + Dir("missing").string());
+  EXPECT_NE(missing.code, 0);
+  EXPECT_THAT(missing.output, HasSubstr("eval.ensemble[0]"));
 }
 
 TEST_F(LearningCliTest, EvalWritesConsistentResultsVerdictsAndVideos) {

@@ -51,6 +51,11 @@ type = "string"
 doc = "the checkpoint to load: what `demogen train` saved (runs/train-<time>/checkpoint)"
 default = ""
 
+[ensemble]
+type = "string[]"
+doc = "more checkpoints of the same policy plugin (other training seeds, say): every step each policy acts on the same observation and the episode takes the mean of their actions; empty: the checkpoint alone"
+default = []
+
 [config_from_checkpoint]
 type = "bool"
 doc = "build the policy with the [policy_learner.config] of the train run that saved the checkpoint (its config.resolved.toml), so the architecture matches; false, or no such file: this run's config"
@@ -103,6 +108,7 @@ double ControlRate(const Scene& scene) { return 1.0 / (scene.physics.timestep * 
 
 struct EvalSettings {
   std::string checkpoint;
+  std::vector<std::string> ensemble;  // more checkpoints whose actions are averaged with the first's
   int episodes = 50;
   uint64_t first_seed = 1000000;
   double threshold = 0.5;
@@ -128,12 +134,13 @@ struct EpisodeOutcome {
 };
 
 // one rollout of the policy; `video_path` empty: no video
-Expected<EpisodeOutcome> RunEpisode(tasks::TaskEnv& env, PolicyLearner& policy, const EvalSettings& s,
-                                    const std::string& policy_name, uint64_t seed, const fs::path& video_path) {
+Expected<EpisodeOutcome> RunEpisode(tasks::TaskEnv& env, const std::vector<std::shared_ptr<PolicyLearner>>& policies,
+                                    const EvalSettings& s, const std::string& policy_name, uint64_t seed,
+                                    const fs::path& video_path) {
   EpisodeOutcome out;
   out.seed = seed;
   DEMOGEN_ASSIGN_OR_RETURN(std::vector<double> obs, env.Reset(seed));
-  DEMOGEN_RETURN_IF_ERROR(policy.BeginEpisode(env.task().info.instruction));
+  for (const auto& policy : policies) DEMOGEN_RETURN_IF_ERROR(policy->BeginEpisode(env.task().info.instruction));
   std::unique_ptr<data::VideoWriter> video;
   if (!video_path.empty()) {
     data::VideoOptions options;
@@ -153,13 +160,17 @@ Expected<EpisodeOutcome> RunEpisode(tasks::TaskEnv& env, PolicyLearner& policy, 
       if (video) DEMOGEN_RETURN_IF_ERROR(video->Write(frame));
       if (s.images) observation.images.emplace(s.camera_name, std::move(frame));
     }
-    DEMOGEN_ASSIGN_OR_RETURN(Action action, policy.Act(observation));
-    if (action.size() != 4 || !std::all_of(action.begin(), action.end(), [](double a) { return std::isfinite(a); })) {
-      std::string values;
-      for (double a : action) values += (values.empty() ? "" : ", ") + std::to_string(a);
-      return InvalidArgumentError(policy_name + ": Act returned [" + values + "] at step " + std::to_string(t) +
-                                  " (seed " + std::to_string(seed) + "); a policy must return 4 finite values "
-                                  "[dx, dy, dz, grip] in [-1, 1]");
+    Action action(4, 0.0);
+    for (size_t k = 0; k < policies.size(); ++k) {
+      DEMOGEN_ASSIGN_OR_RETURN(Action a, policies[k]->Act(observation));
+      if (a.size() != 4 || !std::all_of(a.begin(), a.end(), [](double x) { return std::isfinite(x); })) {
+        std::string values;
+        for (double x : a) values += (values.empty() ? "" : ", ") + std::to_string(x);
+        return InvalidArgumentError(policy_name + (policies.size() > 1 ? " (ensemble member " + std::to_string(k) + ")" : "") +
+                                    ": Act returned [" + values + "] at step " + std::to_string(t) + " (seed " +
+                                    std::to_string(seed) + "); a policy must return 4 finite values [dx, dy, dz, grip] in [-1, 1]");
+      }
+      for (size_t i = 0; i < 4; ++i) action[i] += a[i] / static_cast<double>(policies.size());
     }
     DEMOGEN_ASSIGN_OR_RETURN(tasks::StepResult step, env.Step(action));
     obs = std::move(step.observation);
@@ -204,6 +215,7 @@ Status RunEvalJob(JobContext& context) {
   DEMOGEN_ASSIGN_OR_RETURN(auto selected, SelectTasks(suite, names));
   EvalSettings s;
   s.checkpoint = *section.GetString("checkpoint");
+  DEMOGEN_ASSIGN_OR_RETURN(s.ensemble, section.GetStringArray("ensemble"));
   s.episodes = static_cast<int>(*section.GetInt("episodes"));
   s.first_seed = static_cast<uint64_t>(*section.GetInt("first_seed") + context.config().seed);
   s.threshold = *section.GetDouble("threshold");
@@ -222,30 +234,45 @@ Status RunEvalJob(JobContext& context) {
                                 "train run saved, e.g. runs/train-<time>/checkpoint)");
   }
 
-  // the policy, built as it was trained (the train run's config beside the checkpoint), loaded
+  // the policy, built as it was trained (the train run's config beside the checkpoint), loaded;
+  // an ensemble's other checkpoints each the same way
   const PluginInfo& plugin = *context.config().plugins.at(std::string(PolicyLearner::kKind)).info;
-  DEMOGEN_ASSIGN_OR_RETURN(CheckpointConfig built,
-                           ConfigForCheckpoint("eval", s.checkpoint, PolicyLearner::kKind, plugin.name, "--policy",
-                                               context.config().plugins.at(std::string(PolicyLearner::kKind)).config,
-                                               *section.GetBool("config_from_checkpoint")));
-  const Config& policy_config = built.config;
-  const std::string& config_source = built.source;
-  HostLog().Info("eval: " + plugin.name + " configured from " + config_source);
-  auto host = std::make_shared<PluginHost>("plugin." + plugin.name, context.run_dir().path(), "");
-  DEMOGEN_ASSIGN_OR_RETURN(auto policy, CreatePlugin<PolicyLearner>(context.registry(), plugin, policy_config, host));
-  if (Status loaded = policy->Load(s.checkpoint); !loaded.ok()) {
-    return loaded.WithPrefix("eval.checkpoint: " + plugin.name + " (configured from " + config_source + ") could not load " +
-                             s.checkpoint);
+  std::vector<std::string> checkpoints = {s.checkpoint};
+  checkpoints.insert(checkpoints.end(), s.ensemble.begin(), s.ensemble.end());
+  std::vector<std::shared_ptr<PolicyLearner>> policies;
+  std::string config_source;
+  for (size_t k = 0; k < checkpoints.size(); ++k) {
+    const std::string& checkpoint = checkpoints[k];
+    const std::string key = k == 0 ? "eval.checkpoint" : "eval.ensemble[" + std::to_string(k - 1) + "]";
+    if (k > 0 && !fs::exists(checkpoint, ec)) {
+      return InvalidArgumentError(key + ": '" + checkpoint + "' does not exist (every ensemble member is a checkpoint a train "
+                                  "run of " + plugin.name + " saved)");
+    }
+    DEMOGEN_ASSIGN_OR_RETURN(CheckpointConfig built,
+                             ConfigForCheckpoint("eval", checkpoint, PolicyLearner::kKind, plugin.name, "--policy",
+                                                 context.config().plugins.at(std::string(PolicyLearner::kKind)).config,
+                                                 *section.GetBool("config_from_checkpoint")));
+    if (k == 0) config_source = built.source;
+    HostLog().Info("eval: " + plugin.name + " configured from " + built.source);
+    auto host = std::make_shared<PluginHost>("plugin." + plugin.name, context.run_dir().path(), "");
+    DEMOGEN_ASSIGN_OR_RETURN(auto policy, CreatePlugin<PolicyLearner>(context.registry(), plugin, built.config, host));
+    if (Status loaded = policy->Load(checkpoint); !loaded.ok()) {
+      return loaded.WithPrefix(key + ": " + plugin.name + " (configured from " + built.source + ") could not load " + checkpoint);
+    }
+    policies.push_back(policy);
   }
   DEMOGEN_ASSIGN_OR_RETURN(auto simulator, context.Create<Simulator>());
   const std::string backend = context.config().plugins.at(std::string(Simulator::kKind)).info->name;
   const fs::path videos = fs::path(context.run_dir().path()) / "videos";
 
-  HostLog().Info("eval: " + plugin.name + " (" + s.checkpoint + ") on " + std::to_string(selected.size()) +
+  HostLog().Info("eval: " + plugin.name + " (" + s.checkpoint +
+                 (s.ensemble.empty() ? "" : " and " + std::to_string(s.ensemble.size()) + " more, their actions averaged") + ") on " +
+                 std::to_string(selected.size()) +
                  " tasks x " + std::to_string(s.episodes) + " episodes on " + backend + ", seeds " +
                  std::to_string(s.first_seed) + ".." + std::to_string(s.first_seed + s.episodes - 1));
   ordered_json results = {{"policy", {{"plugin", plugin.name}, {"version", plugin.version}, {"config", config_source}}},
                           {"checkpoint", fs::absolute(s.checkpoint, ec).string()},
+                          {"ensemble", s.ensemble},
                           {"simulator", backend},
                           {"episodes_per_task", s.episodes},
                           {"first_seed", s.first_seed},
@@ -275,7 +302,7 @@ Status RunEvalJob(JobContext& context) {
         if (ec) return UnavailableError("cannot create '" + (videos / task->info.name).string() + "': " + ec.message());
         video = videos / task->info.name / ("episode_" + std::to_string(e) + ".mp4");
       }
-      auto outcome = RunEpisode(env, *policy, s, plugin.name, seed, video);
+      auto outcome = RunEpisode(env, policies, s, plugin.name, seed, video);
       if (!outcome.ok()) return outcome.status().WithPrefix(task->info.name + " episode " + std::to_string(e));
       if (!video.empty()) outcome->video = fs::relative(video, context.run_dir().path()).string();
       outcomes.push_back(*outcome);
@@ -367,7 +394,9 @@ Status RunEvalJob(JobContext& context) {
                 "accomplished at rate >= %.2f\n\n",
                 plugin.name.c_str(), backend.c_str(), s.episodes, static_cast<unsigned long long>(s.first_seed),
                 static_cast<unsigned long long>(s.first_seed + s.episodes - 1), s.threshold);
-  const std::string md = std::string(header) + "Checkpoint: " + s.checkpoint + "\n\n" + group_table.str() + "\n" +
+  const std::string md = std::string(header) + "Checkpoint: " + s.checkpoint +
+                         (s.ensemble.empty() ? std::string() : " (an ensemble with " + std::to_string(s.ensemble.size()) + " more, actions averaged)") +
+                         "\n\n" + group_table.str() + "\n" +
                          task_table.str() + "\ntotal: " + std::to_string(total_successes) + "/" +
                          std::to_string(total_episodes) + ", groups accomplished: " +
                          std::to_string(accomplished_groups) + "/" + std::to_string(group_order.size()) + "\n";

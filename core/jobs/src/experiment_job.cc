@@ -149,6 +149,13 @@ type = "bool"
 doc = "generate, label and train on the zero-shot tasks' demos (the paper's pipeline); false: the experts-only baseline alone (no labeler, no generation; needs baseline = true), e.g. for a state policy no labeler can feed"
 default = true
 
+[policy_seeds]
+type = "int"
+doc = "train each policy this many times, the first with [policy_learner.config]'s seed and each other with the next seed (policy_learner.config.seed + 1, + 2, ...); the evaluation acts with the mean of their actions (eval.ensemble). 1: one policy"
+default = 1
+min = 1
+max = 16
+
 [evaluate_few_shot]
 type = "bool"
 doc = "evaluate each policy on the few-shot tasks too (else on the zero-shot tasks only)"
@@ -638,6 +645,11 @@ Status RunExperimentJob(JobContext& context) {
   const int64_t width = *section.GetInt("width"), height = *section.GetInt("height");
   const bool baseline = *section.GetBool("baseline");
   const bool evaluate_few_shot = *section.GetBool("evaluate_few_shot");
+  const int policy_seeds = static_cast<int>(*section.GetInt("policy_seeds"));
+  int64_t policy_seed = 0;  // the first policy's seed: [policy_learner.config]'s, else 0
+  if (const auto* pl = config.doc.table.get_as<toml::table>(std::string(PolicyLearner::kKind))) {
+    if (const auto* pc = pl->get_as<toml::table>("config")) policy_seed = pc->get_as<int64_t>("seed") ? **pc->get_as<int64_t>("seed") : 0;
+  }
   const bool validate = *section.GetBool("validate");
   const bool generate_demos = *section.GetBool("generated");
   const std::string labeler = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
@@ -802,22 +814,33 @@ Status RunExperimentJob(JobContext& context) {
     for (const char* trained_on : {kExpertOnly, kGenerated}) {
       const bool generated = std::string(trained_on) == kGenerated;
       if ((!generated && !baseline) || (generated && !generate_demos)) continue;
-      Stage train = BaseStage(config, "train", {std::string(PolicyLearner::kKind)});
-      train.label = tag + " · train " + policy + (generated ? " on experts + generated demos" : " on experts only");
-      std::vector<std::string> datasets = {experts_dir.string()};
-      if (generated) datasets.insert(datasets.end(), labelled.begin(), labelled.end());
-      SetPath(&train.doc, "train.datasets", StringArray(datasets));
-      SetPath(&train.doc, "train.tasks", StringArray(generated ? both : split.few));
-      SetPath(&train.doc, "train.zero_shot_tasks", StringArray(split.zero));
-      SetPath(&train.doc, "train.time_limit_s", *section.GetDouble("policy_time_limit_s"));
-      const fs::path checkpoint = stages[add(std::move(train), std::string("train-") + trained_on)].dir / "checkpoint";
+      // the policy, or an ensemble of policy_seeds of it (the first stage is the single policy's,
+      // so its cache serves both)
+      std::vector<std::string> members;
+      for (int k = 0; k < policy_seeds; ++k) {
+        Stage train = BaseStage(config, "train", {std::string(PolicyLearner::kKind)});
+        train.label = tag + " · train " + policy + (generated ? " on experts + generated demos" : " on experts only") +
+                      (k > 0 ? " (seed " + std::to_string(policy_seed + k) + ")" : "");
+        std::vector<std::string> datasets = {experts_dir.string()};
+        if (generated) datasets.insert(datasets.end(), labelled.begin(), labelled.end());
+        SetPath(&train.doc, "train.datasets", StringArray(datasets));
+        SetPath(&train.doc, "train.tasks", StringArray(generated ? both : split.few));
+        SetPath(&train.doc, "train.zero_shot_tasks", StringArray(split.zero));
+        SetPath(&train.doc, "train.time_limit_s", *section.GetDouble("policy_time_limit_s"));
+        if (k > 0) SetPath(&train.doc, std::string(PolicyLearner::kKind) + ".config.seed", policy_seed + k);
+        members.push_back((stages[add(std::move(train), std::string("train-") + trained_on)].dir / "checkpoint").string());
+      }
+      const fs::path checkpoint = members.front();
+      members.erase(members.begin());
       for (const char* set : {"zero_shot", "few_shot"}) {
         const bool zero_set = std::string(set) == "zero_shot";
         if (!zero_set && !evaluate_few_shot) continue;
         Stage eval = BaseStage(config, "eval", {"simulator", std::string(PolicyLearner::kKind)});
-        eval.label = tag + " · evaluate " + policy + (generated ? " (experts + generated)" : " (experts only)") +
+        eval.label = tag + " · evaluate " + policy + (members.empty() ? "" : " ensemble") +
+                     (generated ? " (experts + generated)" : " (experts only)") +
                      " on the " + (zero_set ? "zero-shot" : "few-shot") + " tasks";
         SetPath(&eval.doc, "eval.checkpoint", checkpoint.string());
+        if (!members.empty()) SetPath(&eval.doc, "eval.ensemble", StringArray(members));
         SetPath(&eval.doc, "eval.tasks", StringArray(zero_set ? split.zero : split.few));
         SetPath(&eval.doc, "eval.episodes", int64_t{eval_episodes});
         SetPath(&eval.doc, "eval.first_seed", eval_first_seed);
@@ -861,7 +884,8 @@ Status RunExperimentJob(JobContext& context) {
       {"planner", PluginLine(config, "prompt_expander")},
       {"planner_examples", "the split's few-shot tasks"},
       {"generator", PluginLine(config, "video_generator")},
-      {"policy", PluginLine(config, std::string(PolicyLearner::kKind))},
+      {"policy", PluginLine(config, std::string(PolicyLearner::kKind)) +
+                     (policy_seeds > 1 ? " (an ensemble of " + std::to_string(policy_seeds) + " training seeds, actions averaged)" : "")},
       {"simulator", PluginLine(config, "simulator")},
       {"generate_simulator", generate_simulator.empty() ? simulator : generate_simulator},
       {"record_oracle_actions", record_oracle},
