@@ -18,6 +18,7 @@ height = 64
 labeler_time_limit_s = 0.0
 policy_time_limit_s = 0.0
 validate = true
+policy_seeds = 1
 [policy_learner.config]
 image_size = 32
 max_steps = 20
