@@ -1062,8 +1062,9 @@ std::vector<Obstacle> ObstaclesTo(const SceneView& v, int body) {
 /// lifts the object straight up until its bottom clears the highest geom in that way by the wall
 /// margin, goes over the carry's end at that height and comes straight down to it. Each leg must
 /// keep the object and the closed fingers clear of every geom; a way that does not is refused.
-/// The examples about the target's object are tried, the best adapted score first; *why collects
-/// each one's reason when none gives a carry.
+/// Of the examples about the target's object that grasp it, the one with the best adapted score
+/// gives the carry; *why collects each other example's reason, and the chosen one's when its
+/// carry cannot be made.
 std::optional<std::vector<PlanStep>> ComposeCarry(const Target& target, const std::vector<PlanExample>& examples, const SceneView& nv,
                                                   const Lexicon& lex, const PlannerSettings& settings, std::string* head,
                                                   std::vector<std::string>* notes, std::string* why) {
