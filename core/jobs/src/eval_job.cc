@@ -19,8 +19,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>

@@ -646,10 +646,8 @@ Status RunExperimentJob(JobContext& context) {
   const bool baseline = *section.GetBool("baseline");
   const bool evaluate_few_shot = *section.GetBool("evaluate_few_shot");
   const int policy_seeds = static_cast<int>(*section.GetInt("policy_seeds"));
-  int64_t policy_seed = 0;  // the first policy's seed: [policy_learner.config]'s, else 0
-  if (const auto* pl = config.doc.table.get_as<toml::table>(std::string(PolicyLearner::kKind))) {
-    if (const auto* pc = pl->get_as<toml::table>("config")) policy_seed = pc->get_as<int64_t>("seed") ? **pc->get_as<int64_t>("seed") : 0;
-  }
+  // the first policy's seed: [policy_learner.config]'s, else 0
+  const int64_t policy_seed = config.doc.table[std::string(PolicyLearner::kKind)]["config"]["seed"].value_or(int64_t{0});
   const bool validate = *section.GetBool("validate");
   const bool generate_demos = *section.GetBool("generated");
   const std::string labeler = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
@@ -816,13 +814,13 @@ Status RunExperimentJob(JobContext& context) {
       if ((!generated && !baseline) || (generated && !generate_demos)) continue;
       // the policy, or an ensemble of policy_seeds of it (the first stage is the single policy's,
       // so its cache serves both)
+      std::vector<std::string> datasets = {experts_dir.string()};
+      if (generated) datasets.insert(datasets.end(), labelled.begin(), labelled.end());
       std::vector<std::string> members;
       for (int k = 0; k < policy_seeds; ++k) {
         Stage train = BaseStage(config, "train", {std::string(PolicyLearner::kKind)});
         train.label = tag + " · train " + policy + (generated ? " on experts + generated demos" : " on experts only") +
                       (k > 0 ? " (seed " + std::to_string(policy_seed + k) + ")" : "");
-        std::vector<std::string> datasets = {experts_dir.string()};
-        if (generated) datasets.insert(datasets.end(), labelled.begin(), labelled.end());
         SetPath(&train.doc, "train.datasets", StringArray(datasets));
         SetPath(&train.doc, "train.tasks", StringArray(generated ? both : split.few));
         SetPath(&train.doc, "train.zero_shot_tasks", StringArray(split.zero));
