@@ -18,7 +18,7 @@ target_include_directories(policy_lcbc_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sr
 target_link_libraries(policy_lcbc_net PUBLIC torch policy_common)
 
 demogen_add_plugin(policy-lcbc
-  SOURCES src/lcbc_policy.cc src/lcbc_checkpoint.cc
+  SOURCES src/lcbc_policy.cc src/lcbc_checkpoint.cc src/pauses.cc
   LINK policy_lcbc_net policy_common nlohmann_json::nlohmann_json)
 target_include_directories(policy-lcbc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 

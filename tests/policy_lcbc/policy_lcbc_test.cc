@@ -4,7 +4,9 @@
 // cache too small for the data, so training streams); checkpoints round-trip and are refused
 // with the path and both values when they do not fit; it stops when asked and early on a
 // stalled validation loss; a missing image is refused naming the camera, an image of another
-// size is resized; training is deterministic given the seed.
+// size is resized; training is deterministic given the seed; with pause_steps the frames of a
+// wait the hand leaves later are trained toward the motion that ends it (and the pause rule on
+// its own).
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +27,7 @@
 #include "demogen/core/plugin_registry.h"
 #include "demogen/learning.h"
 #include "demogen/policy_learner.h"
+#include "pauses.h"
 
 namespace demogen {
 namespace {
@@ -664,6 +667,100 @@ TEST_F(PolicyLcbcTest, FilmConditionedConvolutionsLearnTheTaskAndRoundTrip) {
   }
 
   EXPECT_NE(BrieflyTrainedAction("film = true\n", demos.episodes()[0]), BrieflyTrainedAction("", demos.episodes()[0]));
+}
+
+// the state of a hand at `hand` (metres) with the gripper reading `openness`, 39 values
+std::vector<double> HandState(double x, double y, double z, double openness) {
+  std::vector<double> s(39, 0.25);
+  s[0] = x, s[1] = y, s[2] = z, s[3] = openness;
+  return s;
+}
+
+TEST(PausesTest, APauseTheHandLeavesIsCutFromTheTargetsAndOneToTheEndIsKept) {
+  // the hand moves 2 cm a step for steps 0-9 (its state at 10 is where the pause is), stays for
+  // the states 10-40, moves again from the action at 40 to 49, and stays from state 50 on
+  std::vector<std::vector<double>> states;
+  double y = 0.4;
+  for (int t = 0; t <= 80; ++t) {
+    states.push_back(HandState(0.0, y, 0.2, 1.0));
+    if (t < 10 || (t >= 40 && t < 50)) y += 0.02;
+  }
+  policy_lcbc::PauseRule rule;
+  rule.steps = 20;
+  // the actions 10-39 kept the hand where it was; from 50 on the hand stays to the end
+  std::vector<int64_t> kept = policy_lcbc::KeptSteps(states, 80, rule);
+  std::vector<int64_t> want;
+  for (int64_t t = 0; t < 80; ++t) {
+    if (t < 10 || t >= 40) want.push_back(t);
+  }
+  EXPECT_EQ(kept, want);
+
+  // a pair in the pause is given the actions that end it; one before it reads past it; one in
+  // the final hold, its own action, the last repeated
+  EXPECT_EQ(policy_lcbc::TargetSteps(kept, 15, 3), (std::vector<int64_t>{40, 41, 42}));
+  EXPECT_EQ(policy_lcbc::TargetSteps(kept, 8, 4), (std::vector<int64_t>{8, 9, 40, 41}));
+  EXPECT_EQ(policy_lcbc::TargetSteps(kept, 79, 2), (std::vector<int64_t>{79, 79}));
+
+  // without pauses every step is kept and the targets are t, t + 1, ... as before the option
+  std::vector<int64_t> all(80);
+  for (int64_t t = 0; t < 80; ++t) all[static_cast<size_t>(t)] = t;
+  EXPECT_EQ(policy_lcbc::TargetSteps(all, 78, 3), (std::vector<int64_t>{78, 79, 79}));
+  rule.steps = 0;
+  EXPECT_EQ(policy_lcbc::KeptSteps(states, 80, rule), all) << "pause_steps = 0 is off";
+  rule.steps = 20;
+  EXPECT_EQ(policy_lcbc::KeptSteps(std::vector<std::vector<double>>(80, {0.0, 0.4, 0.2}), 80, rule), all)
+      << "states without the gripper reading: read as they are";
+  EXPECT_EQ(policy_lcbc::KeptSteps({}, 80, rule), all) << "no states: read as they are";
+
+  // the fingers closing while the hand stays is no pause, and nor is a hand that creeps on
+  // farther than the radius over the window
+  for (int t = 12; t <= 30; ++t) states[static_cast<size_t>(t)][3] = 1.0 - 0.05 * (t - 11);
+  kept = policy_lcbc::KeptSteps(states, 80, rule);
+  EXPECT_TRUE(std::find(kept.begin(), kept.end(), 11) != kept.end());
+  EXPECT_TRUE(std::find(kept.begin(), kept.end(), 25) != kept.end());
+  // a hold the hand is jolted out of for three steps and comes back to is kept whole
+  std::vector<std::vector<double>> jolted;
+  for (int t = 0; t <= 80; ++t) jolted.push_back(HandState(0.0, t >= 30 && t < 33 ? 0.42 : 0.4, 0.2, 1.0));
+  EXPECT_EQ(policy_lcbc::KeptSteps(jolted, 80, rule), all);
+  std::vector<std::vector<double>> creep;
+  for (int t = 0; t <= 60; ++t) creep.push_back(HandState(0.0, 0.4 + 0.0006 * t, 0.2, 1.0));  // 1.2 cm per 20 steps
+  EXPECT_EQ(policy_lcbc::KeptSteps(creep, 60, rule).size(), 60u);
+}
+
+TEST_F(PolicyLcbcTest, PauseStepsTrainsTheFramesOfAPauseTowardTheMotionThatEndsIt) {
+  // the synthetic task's episodes, each first waiting 4 steps (the hand stays, the action is
+  // zero) and then moving with the expert's action: the frames alone do not tell a waiting
+  // step from a moving one, so a policy trained on the actions as they are gives the waiting
+  // frames the mean of zero and the expert's action; with pause_steps it gives them the action
+  // that ends the wait, the expert's
+  EpisodeList demos = MakeEpisodes(200, 8, 1);
+  EpisodeList test = MakeEpisodes(40, 8, 999);
+  for (EpisodeList* list : {&demos, &test}) {
+    EpisodeList paused;
+    for (Episode e : list->episodes()) {
+      for (size_t t = 0; t < e.states.size(); ++t) {
+        e.states[t] = HandState(0.0, 0.4 + 0.02 * static_cast<double>(std::max<size_t>(t, 4) - 4), 0.2, 1.0);
+      }
+      for (size_t t = 0; t < 4; ++t) e.actions[t] = {0.0, 0.0, 0.0, 0.0};
+      paused.push_back(std::move(e));
+    }
+    *list = std::move(paused);
+  }
+  auto waiting_x = [&](const std::string& extra) {
+    auto policy = Make(std::string(kSmall) + "epochs = 25\nbatch_size = 32\nlearning_rate = 0.002\n" + extra);
+    RecordingMonitor monitor;
+    Status s = policy->Train(demos, nullptr, monitor);
+    EXPECT_TRUE(s.ok()) << s.ToString();
+    double sum = 0;
+    int n = 0;
+    for (const Episode& e : test.episodes()) {
+      EXPECT_TRUE(policy->BeginEpisode(e.task.instruction).ok());
+      for (size_t t = 0; t < 4; ++t, ++n) sum += std::abs((*policy->Act(ObservationOf(e, t)))[0]);
+    }
+    return sum / n;  // the expert's x action is +-1
+  };
+  EXPECT_GT(waiting_x("pause_steps = 2\n"), 0.8);
+  EXPECT_LT(waiting_x(""), 0.7);
 }
 
 TEST_F(PolicyLcbcTest, DeterministicGivenSeed) {

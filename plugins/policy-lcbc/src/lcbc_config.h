@@ -30,6 +30,9 @@ struct PolicyLcbcConfig {
   int action_bins = 0;
   int chunk_size = 1;
   double ensemble_decay = 0.01;
+  int pause_steps = 0;
+  double pause_cm = 1.0;
+  double pause_openness = 0.1;
   // training
   double learning_rate = 5e-4;
   double weight_decay = 0.0;
@@ -96,6 +99,17 @@ struct PolicyLcbcConfig {
              "with chunk_size > 1: the temporal ensemble weighs the predictions for a step, oldest first "
              "(i = 0), by exp(-ensemble_decay * i), ACT's m (0.01 there); 0 = their plain mean, larger "
              "trusts the older predictions more", Range{0, 10});
+    a->Visit(DEMOGEN_NVP(pause_steps),
+             "training only: a step where the demo's hand (state[0:3]) stays within pause_cm, and its gripper "
+             "reading (state[3]) within pause_openness, for this many steps is a pause; a pair in a pause that the "
+             "hand leaves later in the episode is trained toward the actions that end it, and every chunk is read "
+             "past such pauses, so the policy learns to go on where a demo waited (a planned move creeping into "
+             "its tolerance, a step that timed out) instead of to wait; a pause to the episode's end (a hold after "
+             "success) is trained as it is; episodes without states of 4 values or more are read as they are; "
+             "0 = off", Range{0, 100000});
+    a->Visit(DEMOGEN_NVP(pause_cm), "with pause_steps: how far (cm) the hand may move in a pause", Range{0.0, 100.0});
+    a->Visit(DEMOGEN_NVP(pause_openness), "with pause_steps: how much the gripper reading may change in a pause",
+             Range{0.0, 10.0});
     a->Visit(DEMOGEN_NVP(learning_rate), "Adam learning rate", Range{1e-7, 1.0});
     a->Visit(DEMOGEN_NVP(weight_decay), "decoupled weight decay (AdamW); 0 = plain Adam", Range{0, 1});
     a->Visit(DEMOGEN_NVP(batch_size), "frame-action pairs per optimiser step", Range{1, 1 << 20});

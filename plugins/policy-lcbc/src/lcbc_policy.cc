@@ -27,6 +27,7 @@
 #include "lcbc_checkpoint.h"
 #include "lcbc_config.h"
 #include "lcbc_net.h"
+#include "pauses.h"
 
 namespace demogen::policy_lcbc {
 namespace {
@@ -230,7 +231,11 @@ class LcbcPolicy final : public PolicyLearner {
 
  private:
   LcbcPolicy(HostContext& host, PolicyLcbcConfig config)
-      : host_(host), config_(std::move(config)), device_(config_.device == "cuda" ? torch::kCUDA : torch::kCPU) {}
+      : host_(host), config_(std::move(config)), device_(config_.device == "cuda" ? torch::kCUDA : torch::kCPU) {
+    pause_rule_.steps = config_.pause_steps;
+    pause_rule_.radius_m = config_.pause_cm / 100.0;
+    pause_rule_.openness = config_.pause_openness;
+  }
 
   // the state checks against the trained header
   bool StateFits(size_t size) const {
@@ -342,11 +347,16 @@ class LcbcPolicy final : public PolicyLearner {
         }
         instruction.push_back(ref.instruction);
       }
-      // each pair's target: its action and the next chunk_size - 1 (the episode's last repeated)
+      // each pair's target: its action and the next chunk_size - 1 (the episode's last repeated),
+      // with pause_steps > 0 read past the pauses the hand leaves later (a pair in such a pause
+      // is given the actions that end it)
       const int64_t length = static_cast<int64_t>(e.actions.size());
+      const std::vector<int64_t> kept = KeptSteps(e.states, e.actions.size(), pause_rule_);
+      paused_pairs_ += length - static_cast<int64_t>(kept.size());
+      read_pairs_ += length;
       for (int64_t t = 0; t < length; ++t) {
-        for (int64_t j = 0; j < k; ++j) {
-          const float* a = episode_actions.data() + std::min(t + j, length - 1) * kActionDim;
+        for (int64_t step : TargetSteps(kept, t, k)) {
+          const float* a = episode_actions.data() + step * kActionDim;
           actions.insert(actions.end(), a, a + kActionDim);
         }
       }
@@ -484,6 +494,11 @@ class LcbcPolicy final : public PolicyLearner {
     auto evaluate = [&](const Chunk& chunk, double* sum, int64_t* count) { Evaluate(*net, chunk, instructions, sum, count); };
     DEMOGEN_RETURN_IF_ERROR(loop.Run(chunks, loss, evaluate, net->parameters()));
 
+    if (config_.pause_steps > 0) {
+      host_.logger().Info("policy-lcbc: " + std::to_string(paused_pairs_) + " of " + std::to_string(read_pairs_) +
+                          " pairs read lay in a pause the hand leaves later (pause_steps = " +
+                          std::to_string(config_.pause_steps) + "); their targets are the actions that end it");
+    }
     // the best validated weights are back in net
     if (!loop.best().empty()) header_.best_val_loss = loop.best().loss();
     header_.trained_steps = loop.steps();
@@ -501,6 +516,8 @@ class LcbcPolicy final : public PolicyLearner {
   std::string instruction_;  // of the current episode
   bool begun_ = false;
   InstructionTokens episode_tokens_;  // of instruction_ by net_, once computed
+  PauseRule pause_rule_;                                      // of the config: which steps of a demo are pauses
+  mutable int64_t paused_pairs_ = 0, read_pairs_ = 0;         // over every ReadChunk of a training run
   std::deque<std::pair<int64_t, std::vector<float>>> predictions_;  // (step, chunk) still covering the current step
   int64_t step_ = 0;                                                // of the current episode
 };
