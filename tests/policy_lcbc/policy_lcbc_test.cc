@@ -4,7 +4,8 @@
 // cache too small for the data, so training streams); checkpoints round-trip and are refused
 // with the path and both values when they do not fit; it stops when asked and early on a
 // stalled validation loss; a missing image is refused naming the camera, an image of another
-// size is resized; training is deterministic given the seed; with pause_steps the frames of a
+// size is resized; training is deterministic given the seed; keypoint tokens learn the task and
+// round-trip; with pause_steps the frames of a
 // wait the hand leaves later are trained toward the motion that ends it (and the pause rule on
 // its own).
 #include <unistd.h>
@@ -667,6 +668,28 @@ TEST_F(PolicyLcbcTest, FilmConditionedConvolutionsLearnTheTaskAndRoundTrip) {
   }
 
   EXPECT_NE(BrieflyTrainedAction("film = true\n", demos.episodes()[0]), BrieflyTrainedAction("", demos.episodes()[0]));
+}
+
+TEST_F(PolicyLcbcTest, KeypointTokensLearnTheTaskAndRoundTrip) {
+  // spatial-softmax keypoints of the last feature map join the tokens: the task, whose action
+  // depends on where the square is, is learned; training differs from the network without
+  // them; a checkpoint brings them back whatever the loading config says
+  EpisodeList demos = MakeEpisodes(200, 4, 1);
+  auto keypoints = LearnedTheTask("keypoints = 8\n", demos);
+  ASSERT_TRUE(keypoints);
+
+  std::string path = TempDir() + "/keypoints";
+  ASSERT_TRUE(keypoints->Save(path).ok());
+  auto loaded = Make("image_size = 32\n");
+  ASSERT_TRUE(loaded);
+  Status s = loaded->Load(path);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  const Episode& e = demos.episodes()[1];
+  ASSERT_TRUE(keypoints->BeginEpisode(kAway).ok());
+  ASSERT_TRUE(loaded->BeginEpisode(kAway).ok());
+  for (size_t t = 0; t < e.actions.size(); ++t) EXPECT_EQ(*keypoints->Act(ObservationOf(e, t)), *loaded->Act(ObservationOf(e, t)));
+
+  EXPECT_NE(BrieflyTrainedAction("keypoints = 4\n", demos.episodes()[0]), BrieflyTrainedAction("", demos.episodes()[0]));
 }
 
 // the state of a hand at `hand` (metres) with the gripper reading `openness`, 39 values

@@ -27,6 +27,7 @@ Status WriteHeader(const std::string& dir, const CheckpointHeader& h) {
                               {"heads", h.heads},
                               {"feedforward_dim", h.feedforward_dim},
                               {"film", h.film},
+                             {"keypoints", h.keypoints},
                               {"action_dim", h.action_dim},
                               {"action_bins", h.action_bins},
                               {"chunk_size", h.chunk_size},
@@ -60,6 +61,7 @@ Expected<CheckpointHeader> ReadHeader(const std::string& dir) {
     h.heads = j.at("heads").get<int64_t>();
     h.feedforward_dim = j.at("feedforward_dim").get<int64_t>();
     h.film = j.value("film", false);
+    h.keypoints = j.value("keypoints", int64_t{0});
     h.action_dim = j.at("action_dim").get<int64_t>();
     h.action_bins = j.at("action_bins").get<int64_t>();
     h.chunk_size = j.value("chunk_size", int64_t{1});

@@ -40,6 +40,7 @@ struct CheckpointHeader {
   int64_t heads = 0;
   int64_t feedforward_dim = 0;
   bool film = false;  // FiLM-conditioned convolutions; false in checkpoints without the key
+  int64_t keypoints = 0;  // spatial-softmax keypoint tokens; 0 in checkpoints without the key
   // outputs
   int64_t action_dim = 0;
   int64_t action_bins = 0;

@@ -26,6 +26,7 @@ struct PolicyLcbcConfig {
   int feedforward_dim = 128;
   int max_words = 16;
   bool film = false;
+  int keypoints = 0;
   double dropout = 0.0;
   int action_bins = 0;
   int chunk_size = 1;
@@ -82,6 +83,11 @@ struct PolicyLcbcConfig {
              "are scaled and shifted by a linear function of the instruction's mean word token, so the "
              "frame is read differently under different instructions; false = the instruction reaches "
              "the image only through the transformer's attention");
+    a->Visit(DEMOGEN_NVP(keypoints),
+             "spatial-softmax keypoints (Levine et al. 2016, robomimic's image encoders): that many maps over "
+             "the last convolution's cells, each a softmax whose expected cell position in [-1, 1]^2 becomes one "
+             "more token (a learned linear map of (x, y) plus a learned embedding per keypoint), beside the cell "
+             "tokens: where something is, finer than a cell; 0 = none", Range{0, 1024});
     a->Visit(DEMOGEN_NVP(dropout),
              "dropout inside the encoder layers; 0 keeps training deterministic given the seed", Range{0, 0.9});
     a->Visit(DEMOGEN_NVP(action_bins),

@@ -74,13 +74,23 @@ LcbcNet::LcbcNet(const LcbcArchitecture& architecture, std::shared_ptr<Instructi
     for (int64_t c : a.conv_channels) film_->push_back(torch::nn::Linear(a.model_dim, 2 * c));
     film_ = register_module("film", film_);
   }
+  // the same for the keypoints (after FiLM: a network with both initialises FiLM as before)
+  if (a.keypoints > 0) {
+    keypoint_maps_ = register_module("keypoint_maps", torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, a.keypoints, 1)));
+    keypoint_token_ = register_module("keypoint_token", torch::nn::Linear(2, a.model_dim));
+    keypoint_embedding_ = register_parameter("keypoint_embedding_position", torch::zeros({a.keypoints, a.model_dim}));
+  }
 }
 
 // FiLM (Perez et al. 2018; BC-Z's and RT-1's language conditioning of the image encoder): each
 // convolution's output channels are scaled by 1 + gamma and shifted by beta, both linear in the
 // mean of the instruction's known word tokens; zero-initialised, so training starts from the
 // unconditioned encoder
-torch::Tensor LcbcNet::ConditionedFeatures(torch::Tensor x, const InstructionTokens& instruction) {
+torch::Tensor LcbcNet::ConvFeatures(torch::Tensor x, const InstructionTokens& instruction) {
+  if (!architecture_.film) {
+    for (auto& conv : convs_) x = torch::relu(conv->forward(x));
+    return x;
+  }
   auto known = instruction.padding.logical_not().to(torch::kFloat32).unsqueeze(2);  // [B, W, 1]
   auto pooled = (instruction.embeddings * known).sum(1) / known.sum(1).clamp_min(1.0);
   for (size_t l = 0; l < convs_.size(); ++l) {
@@ -89,7 +99,21 @@ torch::Tensor LcbcNet::ConditionedFeatures(torch::Tensor x, const InstructionTok
     auto gamma = modulation.narrow(1, 0, c).unsqueeze(2).unsqueeze(3), beta = modulation.narrow(1, c, c).unsqueeze(2).unsqueeze(3);
     x = torch::relu(convs_[l]->forward(x) * (1 + gamma) + beta);
   }
-  return projection_->forward(x);
+  return x;
+}
+
+// spatial softmax (Levine et al. 2016; robomimic's image encoders): each keypoint map is a
+// distribution over the cells, and the keypoint is its expected cell centre in [-1, 1]^2, a
+// position finer than a cell that the gradient can move toward what the action depends on
+torch::Tensor LcbcNet::KeypointTokens(const torch::Tensor& features) {
+  const int64_t batch = features.size(0), side = features.size(2);
+  auto maps = keypoint_maps_->forward(features).flatten(2);  // [B, K, g*g]
+  auto p = torch::softmax(maps, -1);
+  auto ramp = torch::linspace(-1.0, 1.0, side, torch::TensorOptions().dtype(torch::kFloat32).device(features.device()));
+  auto cell_x = ramp.view({1, side}).expand({side, side}).reshape({1, 1, side * side});
+  auto cell_y = ramp.view({side, 1}).expand({side, side}).reshape({1, 1, side * side});
+  auto xy = torch::stack({(p * cell_x).sum(-1), (p * cell_y).sum(-1)}, -1);  // [B, K, 2]
+  return keypoint_token_->forward(xy) + keypoint_embedding_.unsqueeze(0).expand({batch, architecture_.keypoints, architecture_.model_dim});
 }
 
 torch::Tensor LcbcNet::forward(const torch::Tensor& images, const torch::Tensor& states, const InstructionTokens& instruction) {
@@ -103,9 +127,10 @@ torch::Tensor LcbcNet::forward(const torch::Tensor& images, const torch::Tensor&
                     .expand({batch, 2, side, side});
   auto x = torch::cat({images.to(torch::kFloat32).mul(2.0 / 255.0).sub(1.0), coords}, 1);
   // -> cell tokens [B, cells, D]
-  auto features = architecture_.film ? ConditionedFeatures(x, instruction) : cnn_->forward(x);
-  auto cells = features.flatten(2).transpose(1, 2) + cell_position_.unsqueeze(0);
-  // [action token, cells, words, state]
+  auto maps = ConvFeatures(x, instruction);
+  auto cells = projection_->forward(maps).flatten(2).transpose(1, 2) + cell_position_.unsqueeze(0);
+  if (architecture_.keypoints > 0) cells = torch::cat({cells, KeypointTokens(maps)}, 1);
+  // [action token, cells (and keypoints), words, state]
   std::vector<torch::Tensor> tokens = {action_token_.expand({batch, 1, architecture_.model_dim}), cells, instruction.embeddings};
   auto keep = torch::zeros({batch, 1 + cells.size(1)}, torch::TensorOptions().dtype(torch::kBool).device(images.device()));
   std::vector<torch::Tensor> padding = {keep, instruction.padding};

@@ -28,6 +28,7 @@ struct LcbcArchitecture {
   int64_t action_dim = 4;
   int64_t action_bins = 0;  // 0 = continuous
   bool film = false;        // the instruction scales and shifts every convolution's channels
+  int64_t keypoints = 0;    // spatial-softmax keypoints of the last feature map, one token each (0: none)
   double dropout = 0.0;
   /// side of the last feature map: image_size halved (rounding up) once per convolution
   int64_t grid() const;
@@ -84,7 +85,10 @@ class LcbcNet final : public torch::nn::Module {
   const LcbcArchitecture& architecture() const { return architecture_; }
 
  private:
-  torch::Tensor ConditionedFeatures(torch::Tensor x, const InstructionTokens& instruction);
+  // the last convolution's feature map [B, C, g, g] (FiLM-conditioned with film)
+  torch::Tensor ConvFeatures(torch::Tensor x, const InstructionTokens& instruction);
+  // keypoint tokens [B, keypoints, D] of a feature map
+  torch::Tensor KeypointTokens(const torch::Tensor& features);
 
   LcbcArchitecture architecture_;
   std::shared_ptr<InstructionEncoder> encoder_;
@@ -97,6 +101,9 @@ class LcbcNet final : public torch::nn::Module {
   std::vector<torch::nn::Conv2d> convs_;  // the 3x3 convolutions of cnn_ (FiLM runs them one by one)
   torch::nn::Conv2d projection_{nullptr};  // cnn_'s last, 1x1
   torch::nn::ModuleList film_{nullptr};    // with film: per convolution, pooled instruction -> [scale, shift]
+  torch::nn::Conv2d keypoint_maps_{nullptr};  // with keypoints: last convolution's channels -> one map per keypoint
+  torch::nn::Linear keypoint_token_{nullptr};  // a keypoint's expected (x, y) -> its token
+  torch::Tensor keypoint_embedding_;          // [keypoints, D]: which keypoint a token is
 };
 
 /// Rows `index` [B] of per-instruction tokens (Encode of every distinct instruction once).

@@ -205,10 +205,11 @@ class LcbcPolicy final : public PolicyLearner {
     }
     if (h.conv_channels != config_.conv_channels || h.model_dim != config_.model_dim || h.layers != config_.layers ||
         h.heads != config_.heads || h.feedforward_dim != config_.feedforward_dim || h.max_words != config_.max_words ||
-        h.film != config_.film) {
+        h.film != config_.film || h.keypoints != config_.keypoints) {
       host_.logger().Info("policy-lcbc: " + path + " has another network shape than the config (model_dim " +
                           std::to_string(h.model_dim) + ", layers " + std::to_string(h.layers) + ", film " +
-                          (h.film ? "true" : "false") + "); the checkpoint's shape is used, not the config's");
+                          (h.film ? "true" : "false") + ", keypoints " + std::to_string(h.keypoints) +
+                          "); the checkpoint's shape is used, not the config's");
     }
     std::string weights = path + "/" + kWeightsFile;
     try {
@@ -279,6 +280,7 @@ class LcbcPolicy final : public PolicyLearner {
     a.action_dim = h.action_dim * h.chunk_size;
     a.action_bins = h.action_bins;
     a.film = h.film;
+    a.keypoints = h.keypoints;
     a.dropout = config_.dropout;
     auto encoder = std::make_shared<WordTokenEncoder>(std::move(vocabulary), h.model_dim, h.max_words);
     auto net = std::make_shared<LcbcNet>(a, std::move(encoder));
@@ -442,6 +444,7 @@ class LcbcPolicy final : public PolicyLearner {
     h.heads = config_.heads;
     h.feedforward_dim = config_.feedforward_dim;
     h.film = config_.film;
+    h.keypoints = config_.keypoints;
     h.action_dim = kActionDim;
     h.action_bins = config_.action_bins;
     h.chunk_size = config_.chunk_size;
