@@ -82,10 +82,10 @@ LcbcNet::LcbcNet(const LcbcArchitecture& architecture, std::shared_ptr<Instructi
   }
 }
 
-// FiLM (Perez et al. 2018; BC-Z's and RT-1's language conditioning of the image encoder): each
-// convolution's output channels are scaled by 1 + gamma and shifted by beta, both linear in the
-// mean of the instruction's known word tokens; zero-initialised, so training starts from the
-// unconditioned encoder
+// the convolutions (cnn_ without its projection). With FiLM (Perez et al. 2018; BC-Z's and
+// RT-1's language conditioning of the image encoder) each convolution's output channels are
+// scaled by 1 + gamma and shifted by beta, both linear in the mean of the instruction's known
+// word tokens; zero-initialised, so training starts from the unconditioned encoder
 torch::Tensor LcbcNet::ConvFeatures(torch::Tensor x, const InstructionTokens& instruction) {
   if (!architecture_.film) {
     for (auto& conv : convs_) x = torch::relu(conv->forward(x));

@@ -71,7 +71,8 @@ class WordTokenEncoder final : public InstructionEncoder {
 };
 
 /// The LCBC-like policy: a stride-2 CNN over the normalised RGB frame (plus x and y coordinate
-/// planes, CoordConv) whose last feature map's cells become tokens (plus a learned position each), the instruction's word tokens, the
+/// planes, CoordConv) whose last feature map's cells become tokens (plus a learned position each; with keypoints, also one token
+/// per spatial-softmax keypoint of that map), the instruction's word tokens, the
 /// normalised state as one token when state_dim > 0, and a learned action token; a transformer
 /// encoder fuses them, and the action token's output gives the action (or per-dimension bin
 /// logits).
@@ -92,13 +93,13 @@ class LcbcNet final : public torch::nn::Module {
 
   LcbcArchitecture architecture_;
   std::shared_ptr<InstructionEncoder> encoder_;
-  torch::nn::Sequential cnn_{nullptr};
+  torch::nn::Sequential cnn_{nullptr};  // holds convs_ and projection_ (the parameters' names); forward runs them one by one
   torch::Tensor cell_position_, action_token_;
   torch::nn::Linear state_token_{nullptr};
   torch::nn::TransformerEncoder fusion_{nullptr};
   torch::nn::LayerNorm head_norm_{nullptr};
   torch::nn::Linear head_{nullptr};
-  std::vector<torch::nn::Conv2d> convs_;  // the 3x3 convolutions of cnn_ (FiLM runs them one by one)
+  std::vector<torch::nn::Conv2d> convs_;  // the 3x3 convolutions of cnn_
   torch::nn::Conv2d projection_{nullptr};  // cnn_'s last, 1x1
   torch::nn::ModuleList film_{nullptr};    // with film: per convolution, pooled instruction -> [scale, shift]
   torch::nn::Conv2d keypoint_maps_{nullptr};  // with keypoints: last convolution's channels -> one map per keypoint
