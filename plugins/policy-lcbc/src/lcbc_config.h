@@ -108,10 +108,12 @@ struct PolicyLcbcConfig {
     a->Visit(DEMOGEN_NVP(pause_steps),
              "training only: a step where the demo's hand (state[0:3]) stays within pause_cm, and its gripper "
              "reading (state[3]) within pause_openness, for this many steps is a pause; a pair in a pause that the "
-             "hand leaves later in the episode is trained toward the actions that end it, and every chunk is read "
+             "hand leaves for good (farther than pause_cm this many steps after it) is trained toward the actions "
+             "that end it, and every chunk is read "
              "past such pauses, so the policy learns to go on where a demo waited (a planned move creeping into "
              "its tolerance, a step that timed out) instead of to wait; a pause to the episode's end (a hold after "
-             "success) is trained as it is; episodes without states of 4 values or more are read as they are; "
+             "success) and one the hand comes back to are trained as they are; episodes without states of 4 values "
+             "or more are read as they are; "
              "0 = off", Range{0, 100000});
     a->Visit(DEMOGEN_NVP(pause_cm), "with pause_steps: how far (cm) the hand may move in a pause", Range{0.0, 100.0});
     a->Visit(DEMOGEN_NVP(pause_openness), "with pause_steps: how much the gripper reading may change in a pause",

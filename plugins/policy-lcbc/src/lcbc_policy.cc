@@ -455,6 +455,7 @@ class LcbcPolicy final : public PolicyLearner {
         Vocabulary::Build(std::vector<std::string>(instructions.begin(), instructions.begin() + static_cast<long>(training_instructions)));
     h.vocabulary = vocabulary.words();
     header_ = h;
+    paused_pairs_ = read_pairs_ = 0;
 
     // what stays in memory: training frames if they fit the cache, validation frames if the rest does
     const int64_t frame_bytes = 3 * int64_t{config_.image_size} * config_.image_size;

@@ -14,16 +14,17 @@ std::vector<int64_t> KeptSteps(const std::vector<std::vector<double>>& states, s
     if (states[t].size() < 4) return all;
   }
   const size_t window = static_cast<size_t>(rule.steps);
+  auto hand_distance = [&](size_t a, size_t b) {
+    double d = 0;
+    for (int k = 0; k < 3; ++k) d += (states[a][k] - states[b][k]) * (states[a][k] - states[b][k]);
+    return std::sqrt(d);
+  };
   // paused[t]: the action at t is one of a window over which hand and gripper stayed near where they were
   std::vector<bool> paused(length, false);
   for (size_t t = 0; t < length; ++t) {
-    const auto& at = states[t];
     bool still = true;
     for (size_t s = t + 1; s <= std::min(length - 1, t + window) && still; ++s) {
-      const auto& later = states[s];
-      const double d = std::sqrt((later[0] - at[0]) * (later[0] - at[0]) + (later[1] - at[1]) * (later[1] - at[1]) +
-                                 (later[2] - at[2]) * (later[2] - at[2]));
-      still = d < rule.radius_m && std::abs(later[3] - at[3]) < rule.openness;
+      still = hand_distance(s, t) < rule.radius_m && std::abs(states[s][3] - states[t][3]) < rule.openness;
     }
     // the actions t ... t + window - 1 kept the hand there (what the action at t + window does
     // shows only in the states after the window); a window cut by the episode's end runs to it
@@ -36,11 +37,6 @@ std::vector<int64_t> KeptSteps(const std::vector<std::vector<double>>& states, s
   // last step it is farther than the radius from where it paused (a jolt the hand comes back
   // from, an expert's noise during its hold after success, leaves the hold as it is); a pause
   // that lasts to the end is kept, no motion follows it
-  auto hand_distance = [&](size_t a, size_t b) {
-    double d = 0;
-    for (int k = 0; k < 3; ++k) d += (states[a][k] - states[b][k]) * (states[a][k] - states[b][k]);
-    return std::sqrt(d);
-  };
   std::vector<int64_t> kept;
   for (size_t t = 0; t < length;) {
     if (!paused[t]) {
