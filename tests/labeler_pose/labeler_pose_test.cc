@@ -341,8 +341,101 @@ TEST(HandTrackTest, SceneBiasDriftsSlowlyAlongTheViewAndInTheOpenness) {
   EXPECT_NEAR(opening[2], std::exp(-1.0), 0.1);
 }
 
+TEST(HandTrackTest, MocapOffsetsAndTheTrackingActionsInvertEachOther) {
+  // the synthetic episode's hand follows a mocap that moves 1 cm per unit action, with a lag
+  const Episode e = Synthetic(7);
+  const HandTrack track = TrackOfStates(e.states);
+  const std::vector<Vec3> offsets = MocapOffsets(track, e.actions, /*max_cm=*/100);
+  ASSERT_EQ(offsets.size(), e.actions.size());
+  // the first action moves the mocap from the resting hand by 1 cm per unit
+  EXPECT_NEAR(offsets[0][0], e.actions[0][0], 1e-9);
+  const std::vector<Vec3> actions = ActionsTrackingMocap(track, offsets);
+  ASSERT_EQ(actions.size(), e.actions.size());
+  for (size_t t = 0; t < actions.size(); ++t) {
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(actions[t][a], e.actions[t][a], 1e-9) << t << " " << a;
+  }
+
+  // a hand held against a part: the mocap runs ahead, the lead is clamped and then stays
+  HandTrack held;
+  std::vector<Action> push;
+  for (int t = 0; t < 30; ++t) {
+    held.positions.push_back({0, 0.6, 0.2});
+    held.openness.push_back(1);
+    push.push_back({0, 0, -1, 0});
+  }
+  const std::vector<Vec3> lead = MocapOffsets(held, push, /*max_cm=*/3);
+  EXPECT_NEAR(lead[1][2], -2, 1e-9);
+  EXPECT_NEAR(lead[29][2], -3, 1e-9);
+  const std::vector<Vec3> pushed = ActionsTrackingMocap(held, lead);
+  EXPECT_NEAR(pushed[0][2], -1, 1e-9);   // the labels push until the lead is there ...
+  EXPECT_NEAR(pushed[2][2], -1, 1e-9);
+  EXPECT_NEAR(pushed[10][2], 0, 1e-9);   // ... and hold it
+  double sum = 0;
+  for (const Vec3& a : pushed) sum += a[2];
+  EXPECT_NEAR(sum, -3, 1e-9);
+
+  // an error of 0.5 cm in every offset moves the actions once: their sum, the labelled motion,
+  // ends 0.5 cm from the true one however long the video, where per-step errors would add up
+  std::vector<Vec3> off_by = offsets;
+  for (Vec3& o : off_by) o[1] += 0.5;
+  const std::vector<Vec3> shifted = ActionsTrackingMocap(track, off_by);
+  double true_sum = 0, shifted_sum = 0;
+  for (size_t t = 0; t < shifted.size(); ++t) true_sum += e.actions[t][1], shifted_sum += shifted[t][1];
+  EXPECT_NEAR(shifted_sum - true_sum, 0.5, 1e-6);
+}
+
+TEST(LabelerPoseTest, MocapTargetLabelsEndWhereTheTrackedHandEnds) {
+  auto labeler = MakeLabeler("labeler-pose");  // the default target: the mocap's lead on the hand
+  ASSERT_TRUE(labeler.ok()) << labeler.status().ToString();
+  EpisodeList train = Episodes(1, 10), validation = Episodes(100, 2);
+  Monitor monitor;
+  Status trained = (*labeler)->Train(train, &validation, monitor);
+  ASSERT_TRUE(trained.ok()) << trained.ToString();
+  const Episode held_out = Synthetic(500);
+  auto labels = (*labeler)->Label(VideoOf(held_out), "");
+  ASSERT_TRUE(labels.ok()) << labels.status().ToString();
+  ASSERT_EQ(labels->actions.size(), held_out.video.frames.size() - 1);
+  const std::vector<double> agree = Agreement(*labels, held_out);
+  std::printf("[ measured ] mocap target agreement x %.2f y %.2f z %.2f grip %.2f\n", agree[0], agree[1], agree[2], agree[3]);
+  for (int d = 0; d < 3; ++d) EXPECT_GT(agree[d], 0.5) << "dimension " << d;
+  // the labelled motion (1 cm per unit action) ends where the tracked hand ends, on every axis,
+  // within the mocap's last lead (here under 1 cm): the labelled mocap follows the track and
+  // its errors never add up (the "action" target's labels end 1.2, 0.7 and 2.3 cm off here)
+  for (int a = 0; a < 3; ++a) {
+    double sum_cm = 0;
+    for (const Action& act : labels->actions) sum_cm += act[a];
+    const double moved_cm = (labels->states.back()[a] - labels->states.front()[a]) * 100;
+    std::printf("[ measured ] axis %d: labelled motion %.2f cm, tracked hand %.2f cm\n", a, sum_cm, moved_cm);
+    EXPECT_NEAR(sum_cm, moved_cm, 1.0) << "axis " << a;
+  }
+  for (const Action& act : labels->actions) {
+    for (double v : act) {
+      EXPECT_GE(v, -1.0);
+      EXPECT_LE(v, 1.0);
+    }
+  }
+
+  // the checkpoint records the target: a loaded labeler labels alike
+  const fs::path dir = fs::temp_directory_path() / ("labeler-pose-mocap-" + std::to_string(::getpid()));
+  ASSERT_TRUE((*labeler)->Save(dir.string()).ok());
+  auto loaded = MakeLabeler("labeler-pose", "response_target = \"action\"\n");  // the checkpoint's target wins
+  ASSERT_TRUE(loaded.ok());
+  ASSERT_TRUE((*loaded)->Load(dir.string()).ok());
+  auto again = (*loaded)->Label(VideoOf(held_out), "");
+  ASSERT_TRUE(again.ok());
+  for (size_t t = 0; t < again->actions.size(); ++t) {
+    for (int d = 0; d < 4; ++d) EXPECT_NEAR(again->actions[t][d], labels->actions[t][d], 1e-5);
+  }
+  fs::remove_all(dir);
+
+  auto wrong = MakeLabeler("labeler-pose", "response_target = \"velocity\"\n");
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_THAT(wrong.status().message(), HasSubstr("response_target"));
+}
+
 TEST(LabelerPoseTest, FindsTheHandAndRecoversTheActions) {
-  auto labeler = MakeLabeler("labeler-pose");
+  // the response model predicting the actions themselves (the default predicts the mocap's lead)
+  auto labeler = MakeLabeler("labeler-pose", "response_target = \"action\"\n");
   ASSERT_TRUE(labeler.ok()) << labeler.status().ToString();
   EpisodeList train = Episodes(1, 10), validation = Episodes(100, 2);
   Monitor monitor;

@@ -138,4 +138,37 @@ std::vector<float> ResponseMirror(const ResponseShape& shape, float sx, float sy
   return sign;
 }
 
+std::vector<Vec3> MocapOffsets(const HandTrack& track, const std::vector<Action>& actions, double max_cm) {
+  std::vector<Vec3> offsets;
+  offsets.reserve(actions.size());
+  if (track.size() == 0) return offsets;
+  Vec3 mocap = track.positions[0];
+  for (size_t t = 0; t < actions.size() && t < track.size(); ++t) {
+    Vec3 offset{};
+    for (int a = 0; a < 3; ++a) {
+      mocap[a] += 0.01 * std::clamp(actions[t][a], -1.0, 1.0);
+      offset[a] = std::clamp((mocap[a] - track.positions[t][a]) * 100.0, -max_cm, max_cm);
+    }
+    offsets.push_back(offset);
+  }
+  return offsets;
+}
+
+std::vector<Vec3> ActionsTrackingMocap(const HandTrack& track, const std::vector<Vec3>& offsets_cm) {
+  std::vector<Vec3> actions;
+  actions.reserve(offsets_cm.size());
+  if (track.size() == 0) return actions;
+  Vec3 mocap = track.positions[0];
+  for (size_t t = 0; t < offsets_cm.size() && t < track.size(); ++t) {
+    Vec3 action{};
+    for (int a = 0; a < 3; ++a) {
+      const double wanted = track.positions[t][a] + offsets_cm[t][a] / 100.0;
+      action[a] = std::clamp((wanted - mocap[a]) * 100.0, -1.0, 1.0);
+      mocap[a] += action[a] / 100.0;
+    }
+    actions.push_back(action);
+  }
+  return actions;
+}
+
 }  // namespace demogen::labeler_pose

@@ -79,4 +79,18 @@ void ResponseFeatures(const HandTrack& track, const ResponseShape& shape, size_t
 /// The sign of each feature under the mirror x -> sx x, y -> sy y (ResponseFeatureCount floats).
 std::vector<float> ResponseMirror(const ResponseShape& shape, float sx, float sy);
 
+/// Where the mocap target stands after each action relative to the hand before it, in
+/// centimetres: the mocap starts at the first frame's hand and moves 1 cm per unit of each
+/// action (clamped to [-1, 1]), as the engine's tasks move it; each offset is clamped to
+/// [-max_cm, max_cm] per axis (a hand held against a part lets the mocap run far ahead, which
+/// the video cannot show; beyond max_cm it reads as "pushing"). One offset per action; the
+/// track needs at least as many frames as there are actions.
+std::vector<Vec3> MocapOffsets(const HandTrack& track, const std::vector<Action>& actions, double max_cm);
+
+/// The actions that move a mocap, started at the first frame's hand, to hand(t) + offsets[t]
+/// after each action t, each axis clamped to [-1, 1]: the mocap follows the tracked hand, so an
+/// error in one offset moves one action and never adds up along the video. One action
+/// (x, y, z) per offset; the track needs at least as many frames as there are offsets.
+std::vector<Vec3> ActionsTrackingMocap(const HandTrack& track, const std::vector<Vec3>& offsets_cm);
+
 }  // namespace demogen::labeler_pose

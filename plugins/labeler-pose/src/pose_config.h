@@ -35,6 +35,8 @@ struct PoseConfig {
   int history_stride = 5;
   int response_hidden = 256;
   int response_epochs = 20;
+  std::string response_target = "mocap";
+  double mocap_offset_cm = 3.0;
   double lateral_noise_cm = 0.3;
   double depth_noise_cm = 1.5;
   double depth_drift_cm = 0.0;
@@ -97,6 +99,18 @@ struct PoseConfig {
     a->Visit(DEMOGEN_NVP(response_hidden), "hidden width of the trajectory -> action model's two layers", Range{8, 8192});
     a->Visit(DEMOGEN_NVP(response_epochs), "passes of the trajectory -> action model over the training transitions",
              Range{1, 10000});
+    a->Visit(DEMOGEN_NVP(response_target),
+             "what the trajectory -> action model predicts for each transition: \"action\" (the action itself) or "
+             "\"mocap\" (where the mocap target stands after the action relative to the hand, the actions then being "
+             "those that keep a mocap started at the first frame's hand there: a labelled error moves one action and "
+             "never adds up along the video, so the labelled motion ends where the tracked hand does; chosen on the replay "
+             "of few-shot generated demos)",
+             Choices{{"action", "mocap"}});
+    a->Visit(DEMOGEN_NVP(mocap_offset_cm),
+             "with response_target = \"mocap\": the mocap's lead on the hand, per axis, is clamped to this in training "
+             "(a hand held against a part lets the mocap run far ahead of it, which no video shows); the labels "
+             "push a blocked hand with at most this lead",
+             Range{0.1, 100.0});
     a->Visit(DEMOGEN_NVP(lateral_noise_cm),
              "training augmentation of the trajectory -> action model: noise across the view (cm) added to the true "
              "hand positions, as the detector's image error is",

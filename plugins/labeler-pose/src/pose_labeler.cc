@@ -117,6 +117,8 @@ struct Header {
   int history_stride = 5;
   int smooth = 0;
   int response_hidden = 0;
+  std::string target = "action";  // absent from checkpoints written before the mocap target: "action"
+  double mocap_offset_cm = 3.0;
   ResponseShape shape() const { return {window, history, history_stride}; }
   bool symmetric = false;  // trained mirrored (mirror_xy): labels average the four mirrors
   std::vector<float> feature_mean, feature_std;
@@ -126,7 +128,8 @@ struct Header {
     nlohmann::ordered_json j = {{"plugin", plugin},         {"version", version},   {"window", window},
                                 {"history", history},       {"history_stride", history_stride},
                                 {"smooth", smooth},         {"response_hidden", response_hidden},
-                                {"symmetric", symmetric},
+                                {"symmetric", symmetric},   {"target", target},
+                                {"mocap_offset_cm", mocap_offset_cm},
                                 {"feature_mean", feature_mean}, {"feature_std", feature_std}, {"has_detector", has_detector}};
     if (has_detector) {
       j["image_size"] = image_size;
@@ -150,6 +153,8 @@ struct Header {
       h.smooth = j.at("smooth").get<int>();
       h.response_hidden = j.at("response_hidden").get<int>();
       h.symmetric = j.value("symmetric", false);
+      h.target = j.value("target", std::string("action"));
+      h.mocap_offset_cm = j.value("mocap_offset_cm", 3.0);
       h.feature_mean = j.at("feature_mean").get<std::vector<float>>();
       h.feature_std = j.at("feature_std").get<std::vector<float>>();
       h.has_detector = j.at("has_detector").get<bool>();
@@ -163,6 +168,9 @@ struct Header {
       if (j.contains("measured")) h.measured = j["measured"];
     } catch (const std::exception& e) {
       return InvalidArgumentError(where + ": not a labeler-pose checkpoint header: " + e.what());
+    }
+    if (h.target != "action" && h.target != "mocap") {
+      return InvalidArgumentError(where + ": target is \"" + h.target + "\"; this version reads \"action\" or \"mocap\"");
     }
     if (h.history < 0 || h.history_stride < 1 ||
         static_cast<int64_t>(h.feature_mean.size()) != ResponseFeatureCount(h.shape()) ||
@@ -225,7 +233,7 @@ class PoseLabelerBase : public DynamicsLabeler {
                            what.substr(0, what.find('\n')));
     }
     header_ = std::move(h);
-    host_.logger().Info(plugin_ + ": loaded " + path + " (window " + std::to_string(header_.window) + ", history " +
+    host_.logger().Info(plugin_ + ": loaded " + path + " (" + header_.target + " target, window " + std::to_string(header_.window) + ", history " +
                         std::to_string(header_.history) + ", smooth " +
                         std::to_string(header_.smooth) +
                         (header_.has_detector ? ", detector at " + std::to_string(header_.image_size) + " px" : "") + ")");
@@ -264,29 +272,37 @@ class PoseLabelerBase : public DynamicsLabeler {
     // the episodes as they are and, with mirror_xy, mirrored in x, y and both
     const std::vector<std::array<double, 2>> mirrors =
         mirror ? std::vector<std::array<double, 2>>{{1, 1}, {-1, 1}, {1, -1}, {-1, -1}} : std::vector<std::array<double, 2>>{{1, 1}};
+    const bool mocap = config_.response_target == "mocap";
     for (size_t e = 0; e < tracks.size(); ++e) {
+      // the mocap's lead on the true hand (the same for every draw of the noise)
+      const std::vector<Vec3> offsets = mocap ? MocapOffsets(tracks[e], actions[e], config_.mocap_offset_cm) : std::vector<Vec3>{};
       for (const auto& [sx, sy] : mirrors) {
-        HandTrack track = tracks[e];
-        if (noisy && (config_.lateral_noise_cm > 0 || config_.depth_noise_cm > 0)) {
-          track = AddDetectionNoise(track, CameraModel(*cameras[e]), config_.lateral_noise_cm, config_.depth_noise_cm, rng);
-        }
-        if (noisy && (config_.depth_drift_cm > 0 || config_.openness_noise > 0)) {
-          track = AddSceneBias(track, CameraModel(*cameras[e]), config_.depth_drift_cm, config_.drift_frames,
-                               config_.openness_noise, rng);
-        }
-        track = Smooth(Mirrored(track, sx, sy), config_.smooth);
+        const HandTrack track = Smooth(Mirrored(Noised(tracks[e], cameras[e], noisy, rng), sx, sy), config_.smooth);
         for (size_t t = 0; t < actions[e].size(); ++t) {
           const size_t at = features->size();
           features->resize(at + static_cast<size_t>(width));
           ResponseFeatures(track, shape, t, features->data() + at);
           const double sign[kActionDim] = {sx, sy, 1, 1};
           for (int64_t d = 0; d < kActionDim; ++d) {
-            targets->push_back(static_cast<float>(sign[d] * std::clamp(actions[e][t][d], -1.0, 1.0)));
+            const double target = mocap && d < 3 ? offsets[t][d] : std::clamp(actions[e][t][d], -1.0, 1.0);
+            targets->push_back(static_cast<float>(sign[d] * target));
           }
         }
       }
     }
     return OkStatus();
+  }
+
+  // a true track with the detector's errors added as the config sets them (as it is unless `noisy`)
+  HandTrack Noised(const HandTrack& truth, const std::optional<Camera>& camera, bool noisy, std::mt19937_64& rng) const {
+    HandTrack track = truth;
+    if (noisy && (config_.lateral_noise_cm > 0 || config_.depth_noise_cm > 0)) {
+      track = AddDetectionNoise(track, CameraModel(*camera), config_.lateral_noise_cm, config_.depth_noise_cm, rng);
+    }
+    if (noisy && (config_.depth_drift_cm > 0 || config_.openness_noise > 0)) {
+      track = AddSceneBias(track, CameraModel(*camera), config_.depth_drift_cm, config_.drift_frames, config_.openness_noise, rng);
+    }
+    return track;
   }
 
   // reads the states, actions and camera of every episode of `source` (no frames)
@@ -351,6 +367,8 @@ class PoseLabelerBase : public DynamicsLabeler {
     header_.smooth = config_.smooth;
     header_.response_hidden = config_.response_hidden;
     header_.symmetric = config_.mirror_xy;
+    header_.target = config_.response_target;
+    header_.mocap_offset_cm = config_.mocap_offset_cm;
     header_.feature_mean.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + width);
     header_.feature_std.assign(std.data_ptr<float>(), std.data_ptr<float>() + width);
 
@@ -386,14 +404,16 @@ class PoseLabelerBase : public DynamicsLabeler {
     // agreement with the executed actions on validation episodes (noised as in training)
     std::string figures;
     if (!val_tracks.empty()) {
-      // validation episodes as they were recorded, never mirrored
-      DEMOGEN_RETURN_IF_ERROR(ResponseData(val_tracks, val_actions, val_cameras, noisy, false, rng, &features, &targets));
-      const int64_t m = static_cast<int64_t>(targets.size()) / kActionDim;
-      torch::Tensor pred = Forward(features, m);
-      const float* p = pred.data_ptr<float>();
+      // validation episodes as they were recorded (never mirrored), noised and labelled as a video is
       std::vector<double> agree(kActionDim, 0);
-      for (int64_t i = 0; i < m; ++i) {
-        for (int64_t d = 0; d < kActionDim; ++d) agree[d] += ActionClass(p[i * kActionDim + d]) == ActionClass(targets[i * kActionDim + d]);
+      int64_t m = 0;
+      for (size_t e = 0; e < val_tracks.size(); ++e) {
+        const Labels labels = ActionsOf(Noised(val_tracks[e], val_cameras[e], noisy, rng));
+        for (size_t t = 0; t < val_actions[e].size() && t < labels.actions.size(); ++t, ++m) {
+          for (int64_t d = 0; d < kActionDim; ++d) {
+            agree[d] += ActionClass(labels.actions[t][d]) == ActionClass(std::clamp(val_actions[e][t][d], -1.0, 1.0));
+          }
+        }
       }
       for (double& a : agree) a /= static_cast<double>(std::max<int64_t>(m, 1));
       header_.measured["response_validation_agreement"] = agree;
@@ -408,10 +428,12 @@ class PoseLabelerBase : public DynamicsLabeler {
     return OkStatus();
   }
 
-  // the response model's actions for `n` rows of raw (unstandardised) features, on the CPU and
-  // clamped to [-1, 1]. A model trained mirrored is made exactly symmetric: the actions are the
-  // mean over the features as they are and mirrored in x, y and both, each mirrored back, so
-  // that a hand that does not move gets no direction whatever the few-shot tasks pushed in.
+  // the response model's outputs for `n` rows of raw (unstandardised) features, on the CPU and
+  // clamped to what they can be (actions to [-1, 1]; with the mocap target the position outputs
+  // to the lead it was trained with). A model trained mirrored is made exactly symmetric: the
+  // outputs are the mean over the features as they are and mirrored in x, y and both, each
+  // mirrored back, so that a hand that does not move gets no direction whatever the few-shot
+  // tasks pushed in.
   torch::Tensor Forward(const std::vector<float>& features, int64_t n) const {
     torch::NoGradGuard no_grad;
     const int64_t width = ResponseFeatureCount(header_.shape());
@@ -419,13 +441,18 @@ class PoseLabelerBase : public DynamicsLabeler {
     torch::Tensor std = torch::from_blob(const_cast<float*>(header_.feature_std.data()), {width}, torch::kFloat);
     torch::Tensor raw = torch::from_blob(const_cast<float*>(features.data()), {n, width}, torch::kFloat);
     ResponseNet net = response_;  // the holder shares the module; forward is not const
-    if (!header_.symmetric) return net->forward(((raw - mean) / std).to(device_)).clamp(-1, 1).to(torch::kCPU).contiguous();
+    const float lead = header_.target == "mocap" ? static_cast<float>(header_.mocap_offset_cm) : 1.0f;
+    const torch::Tensor limit = torch::tensor({lead, lead, lead, 1.0f});
+    auto clamped = [&](const torch::Tensor& x) {
+      return torch::max(torch::min(net->forward(((x - mean) / std).to(device_)).to(torch::kCPU), limit), -limit);
+    };
+    if (!header_.symmetric) return clamped(raw).contiguous();
     torch::Tensor sum = torch::zeros({n, kActionDim});
     for (const auto& [sx, sy] : {std::pair{1.0f, 1.0f}, {-1.0f, 1.0f}, {1.0f, -1.0f}, {-1.0f, -1.0f}}) {
       std::vector<float> sign = ResponseMirror(header_.shape(), sx, sy);
       torch::Tensor flip = torch::from_blob(sign.data(), {width}, torch::kFloat).clone();
       torch::Tensor back = torch::tensor({sx, sy, 1.0f, 1.0f});
-      sum += net->forward(((raw * flip - mean) / std).to(device_)).clamp(-1, 1).to(torch::kCPU) * back;
+      sum += clamped(raw * flip) * back;
     }
     return (sum / 4).contiguous();
   }
@@ -453,6 +480,16 @@ class PoseLabelerBase : public DynamicsLabeler {
     Labels labels;
     labels.actions.reserve(static_cast<size_t>(n));
     for (int64_t t = 0; t < n; ++t) labels.actions.emplace_back(p + t * kActionDim, p + (t + 1) * kActionDim);
+    if (header_.target == "mocap") {
+      // the outputs are the mocap's lead on the hand: the actions are those that keep it there
+      std::vector<Vec3> offsets;
+      offsets.reserve(static_cast<size_t>(n));
+      for (const Action& a : labels.actions) offsets.push_back({a[0], a[1], a[2]});
+      const std::vector<Vec3> moves = ActionsTrackingMocap(track, offsets);
+      for (size_t t = 0; t < moves.size(); ++t) {
+        for (int d = 0; d < 3; ++d) labels.actions[t][d] = moves[t][d];
+      }
+    }
     for (size_t f = 0; f < track.size(); ++f) {
       labels.states.push_back({track.positions[f][0], track.positions[f][1], track.positions[f][2], track.openness[f]});
     }
