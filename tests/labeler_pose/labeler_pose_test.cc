@@ -374,6 +374,17 @@ TEST(HandTrackTest, MocapOffsetsAndTheTrackingActionsInvertEachOther) {
   for (const Vec3& a : pushed) sum += a[2];
   EXPECT_NEAR(sum, -3, 1e-9);
 
+  // taken on a track read with an error, the lead is the true mocap's on that track: the read
+  // hand plus the lead is the true mocap, so the tracking actions are the true ones again
+  HandTrack seen = track;
+  for (size_t t = 0; t < seen.size(); ++t) seen.positions[t][2] += 0.004 * std::sin(0.7 * static_cast<double>(t));
+  const std::vector<Vec3> on_seen = MocapOffsets(track, seen, e.actions, /*max_cm=*/100);
+  for (size_t t = 0; t < on_seen.size(); ++t) {
+    EXPECT_NEAR(on_seen[t][2], offsets[t][2] - 0.4 * std::sin(0.7 * static_cast<double>(t)), 1e-9) << t;
+  }
+  const std::vector<Vec3> from_seen = ActionsTrackingMocap(seen, on_seen);
+  for (size_t t = 1; t < from_seen.size(); ++t) EXPECT_NEAR(from_seen[t][2], e.actions[t][2], 1e-9) << t;
+
   // an error of 0.5 cm in every offset moves the actions once: their sum, the labelled motion,
   // ends 0.5 cm from the true one however long the video, where per-step errors would add up
   std::vector<Vec3> off_by = offsets;

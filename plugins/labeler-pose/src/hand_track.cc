@@ -139,15 +139,20 @@ std::vector<float> ResponseMirror(const ResponseShape& shape, float sx, float sy
 }
 
 std::vector<Vec3> MocapOffsets(const HandTrack& track, const std::vector<Action>& actions, double max_cm) {
+  return MocapOffsets(track, track, actions, max_cm);
+}
+
+std::vector<Vec3> MocapOffsets(const HandTrack& truth, const HandTrack& seen, const std::vector<Action>& actions,
+                               double max_cm) {
   std::vector<Vec3> offsets;
   offsets.reserve(actions.size());
-  if (track.size() == 0) return offsets;
-  Vec3 mocap = track.positions[0];
-  for (size_t t = 0; t < actions.size() && t < track.size(); ++t) {
+  if (truth.size() == 0) return offsets;
+  Vec3 mocap = truth.positions[0];
+  for (size_t t = 0; t < actions.size() && t < seen.size(); ++t) {
     Vec3 offset{};
     for (int a = 0; a < 3; ++a) {
       mocap[a] += 0.01 * std::clamp(actions[t][a], -1.0, 1.0);
-      offset[a] = std::clamp((mocap[a] - track.positions[t][a]) * 100.0, -max_cm, max_cm);
+      offset[a] = std::clamp((mocap[a] - seen.positions[t][a]) * 100.0, -max_cm, max_cm);
     }
     offsets.push_back(offset);
   }

@@ -87,6 +87,12 @@ std::vector<float> ResponseMirror(const ResponseShape& shape, float sx, float sy
 /// track needs at least as many frames as there are actions.
 std::vector<Vec3> MocapOffsets(const HandTrack& track, const std::vector<Action>& actions, double max_cm);
 
+/// The same with the mocap moved from `truth`'s first frame and its lead taken on `seen`, the
+/// track as the labeler sees it (noised and smoothed): what a model reading `seen` must predict
+/// so that `seen` plus the lead is the true mocap, its reading error included.
+std::vector<Vec3> MocapOffsets(const HandTrack& truth, const HandTrack& seen, const std::vector<Action>& actions,
+                               double max_cm);
+
 /// The actions that move a mocap, started at the first frame's hand, to hand(t) + offsets[t]
 /// after each action t, each axis clamped to [-1, 1]: the mocap follows the tracked hand, so an
 /// error in one offset moves one action and never adds up along the video. One action

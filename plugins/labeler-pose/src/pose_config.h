@@ -37,6 +37,7 @@ struct PoseConfig {
   int response_epochs = 20;
   std::string response_target = "mocap";
   double mocap_offset_cm = 3.0;
+  bool lead_on_seen = false;
   double lateral_noise_cm = 0.3;
   double depth_noise_cm = 1.5;
   double depth_drift_cm = 0.0;
@@ -111,6 +112,10 @@ struct PoseConfig {
              "(a hand held against a part lets the mocap run far ahead of it, which no video shows); the labels "
              "push a blocked hand with at most this lead",
              Range{0.1, 100.0});
+    a->Visit(DEMOGEN_NVP(lead_on_seen),
+             "with response_target = \"mocap\": train toward the true mocap's lead on the track as the model reads it "
+             "(noised and smoothed) instead of on the true hand, so that the lead labelling adds to the tracked hand "
+             "takes the reading's error back out rather than passing it into the actions");
     a->Visit(DEMOGEN_NVP(lateral_noise_cm),
              "training augmentation of the trajectory -> action model: noise across the view (cm) added to the true "
              "hand positions, as the detector's image error is",

@@ -119,6 +119,7 @@ struct Header {
   int response_hidden = 0;
   std::string target = "action";  // absent from checkpoints written before the mocap target: "action"
   double mocap_offset_cm = 3.0;
+  bool lead_on_seen = false;  // how the lead was trained (for people; labelling is the same)
   ResponseShape shape() const { return {window, history, history_stride}; }
   bool symmetric = false;  // trained mirrored (mirror_xy): labels average the four mirrors
   std::vector<float> feature_mean, feature_std;
@@ -129,7 +130,7 @@ struct Header {
                                 {"history", history},       {"history_stride", history_stride},
                                 {"smooth", smooth},         {"response_hidden", response_hidden},
                                 {"symmetric", symmetric},   {"target", target},
-                                {"mocap_offset_cm", mocap_offset_cm},
+                                {"mocap_offset_cm", mocap_offset_cm}, {"lead_on_seen", lead_on_seen},
                                 {"feature_mean", feature_mean}, {"feature_std", feature_std}, {"has_detector", has_detector}};
     if (has_detector) {
       j["image_size"] = image_size;
@@ -155,6 +156,7 @@ struct Header {
       h.symmetric = j.value("symmetric", false);
       h.target = j.value("target", std::string("action"));
       h.mocap_offset_cm = j.value("mocap_offset_cm", 3.0);
+      h.lead_on_seen = j.value("lead_on_seen", false);
       h.feature_mean = j.at("feature_mean").get<std::vector<float>>();
       h.feature_std = j.at("feature_std").get<std::vector<float>>();
       h.has_detector = j.at("has_detector").get<bool>();
@@ -274,18 +276,24 @@ class PoseLabelerBase : public DynamicsLabeler {
         mirror ? std::vector<std::array<double, 2>>{{1, 1}, {-1, 1}, {1, -1}, {-1, -1}} : std::vector<std::array<double, 2>>{{1, 1}};
     const bool mocap = config_.response_target == "mocap";
     for (size_t e = 0; e < tracks.size(); ++e) {
-      // the mocap's lead on the true hand (the same for every draw of the noise)
-      const std::vector<Vec3> offsets = mocap ? MocapOffsets(tracks[e], actions[e], config_.mocap_offset_cm) : std::vector<Vec3>{};
       for (const auto& [sx, sy] : mirrors) {
         const HandTrack track = Smooth(Mirrored(Noised(tracks[e], cameras[e], noisy, rng), sx, sy), config_.smooth);
+        // the true mocap's lead (mirrored with the track) on the true hand or, with lead_on_seen, on
+        // the track as the model reads it
+        std::vector<Vec3> offsets;
+        if (mocap) {
+          std::vector<Action> mirrored = actions[e];
+          for (Action& a : mirrored) a[0] *= sx, a[1] *= sy;
+          const HandTrack truth = Mirrored(tracks[e], sx, sy);
+          offsets = MocapOffsets(truth, config_.lead_on_seen ? track : truth, mirrored, config_.mocap_offset_cm);
+        }
         for (size_t t = 0; t < actions[e].size(); ++t) {
           const size_t at = features->size();
           features->resize(at + static_cast<size_t>(width));
           ResponseFeatures(track, shape, t, features->data() + at);
           const double sign[kActionDim] = {sx, sy, 1, 1};
           for (int64_t d = 0; d < kActionDim; ++d) {
-            const double target = mocap && d < 3 ? offsets[t][d] : std::clamp(actions[e][t][d], -1.0, 1.0);
-            targets->push_back(static_cast<float>(sign[d] * target));
+            targets->push_back(static_cast<float>(mocap && d < 3 ? offsets[t][d] : sign[d] * std::clamp(actions[e][t][d], -1.0, 1.0)));
           }
         }
       }
@@ -369,6 +377,7 @@ class PoseLabelerBase : public DynamicsLabeler {
     header_.symmetric = config_.mirror_xy;
     header_.target = config_.response_target;
     header_.mocap_offset_cm = config_.mocap_offset_cm;
+    header_.lead_on_seen = config_.lead_on_seen;
     header_.feature_mean.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + width);
     header_.feature_std.assign(std.data_ptr<float>(), std.data_ptr<float>() + width);
 
