@@ -395,17 +395,37 @@ TEST(HandTrackTest, MocapOffsetsAndTheTrackingActionsInvertEachOther) {
   EXPECT_NEAR(shifted_sum - true_sum, 0.5, 1e-6);
 }
 
-TEST(LabelerPoseTest, MocapTargetLabelsEndWhereTheTrackedHandEnds) {
-  auto labeler = MakeLabeler("labeler-pose");  // the default target: the mocap's lead on the hand
+// labeler-pose of the test config plus `extra`, trained on ten synthetic episodes (two for
+// validation), and its labels of a held-out one
+struct Trained {
+  std::shared_ptr<DynamicsLabeler> labeler;
+  EpisodeList train, validation;
+  Episode held_out;
+  Expected<Labels> labels = Labels{};
+};
+
+void TrainAndLabel(const std::string& extra, Trained* out) {
+  auto labeler = MakeLabeler("labeler-pose", extra);
   ASSERT_TRUE(labeler.ok()) << labeler.status().ToString();
-  EpisodeList train = Episodes(1, 10), validation = Episodes(100, 2);
+  out->labeler = *labeler;
+  out->train = Episodes(1, 10);
+  out->validation = Episodes(100, 2);
   Monitor monitor;
-  Status trained = (*labeler)->Train(train, &validation, monitor);
+  Status trained = out->labeler->Train(out->train, &out->validation, monitor);
   ASSERT_TRUE(trained.ok()) << trained.ToString();
-  const Episode held_out = Synthetic(500);
-  auto labels = (*labeler)->Label(VideoOf(held_out), "");
-  ASSERT_TRUE(labels.ok()) << labels.status().ToString();
-  ASSERT_EQ(labels->actions.size(), held_out.video.frames.size() - 1);
+  out->held_out = Synthetic(500);
+  out->labels = out->labeler->Label(VideoOf(out->held_out), "");
+  ASSERT_TRUE(out->labels.ok()) << out->labels.status().ToString();
+  ASSERT_EQ(out->labels->actions.size(), out->held_out.video.frames.size() - 1);
+  ASSERT_EQ(out->labels->states.size(), out->held_out.video.frames.size());
+}
+
+TEST(LabelerPoseTest, MocapTargetLabelsEndWhereTheTrackedHandEnds) {
+  Trained t;
+  ASSERT_NO_FATAL_FAILURE(TrainAndLabel("", &t));  // the default target: the mocap's lead on the hand
+  const auto& labeler = t.labeler;
+  const auto& labels = t.labels;
+  const Episode& held_out = t.held_out;
   const std::vector<double> agree = Agreement(*labels, held_out);
   std::printf("[ measured ] mocap target agreement x %.2f y %.2f z %.2f grip %.2f\n", agree[0], agree[1], agree[2], agree[3]);
   for (int d = 0; d < 3; ++d) EXPECT_GT(agree[d], 0.5) << "dimension " << d;
@@ -428,7 +448,7 @@ TEST(LabelerPoseTest, MocapTargetLabelsEndWhereTheTrackedHandEnds) {
 
   // the checkpoint records the target: a loaded labeler labels alike
   const fs::path dir = fs::temp_directory_path() / ("labeler-pose-mocap-" + std::to_string(::getpid()));
-  ASSERT_TRUE((*labeler)->Save(dir.string()).ok());
+  ASSERT_TRUE(labeler->Save(dir.string()).ok());
   auto loaded = MakeLabeler("labeler-pose", "response_target = \"action\"\n");  // the checkpoint's target wins
   ASSERT_TRUE(loaded.ok());
   ASSERT_TRUE((*loaded)->Load(dir.string()).ok());
@@ -446,18 +466,14 @@ TEST(LabelerPoseTest, MocapTargetLabelsEndWhereTheTrackedHandEnds) {
 
 TEST(LabelerPoseTest, FindsTheHandAndRecoversTheActions) {
   // the response model predicting the actions themselves (the default predicts the mocap's lead)
-  auto labeler = MakeLabeler("labeler-pose", "response_target = \"action\"\n");
-  ASSERT_TRUE(labeler.ok()) << labeler.status().ToString();
-  EpisodeList train = Episodes(1, 10), validation = Episodes(100, 2);
+  Trained t;
+  ASSERT_NO_FATAL_FAILURE(TrainAndLabel("response_target = \"action\"\n", &t));
+  const auto& labeler = t.labeler;
+  const auto& labels = t.labels;
+  const Episode& held_out = t.held_out;
+  EpisodeList& train = t.train;
+  EpisodeList& validation = t.validation;
   Monitor monitor;
-  Status trained = (*labeler)->Train(train, &validation, monitor);
-  ASSERT_TRUE(trained.ok()) << trained.ToString();
-
-  const Episode held_out = Synthetic(500);
-  auto labels = (*labeler)->Label(VideoOf(held_out), "");
-  ASSERT_TRUE(labels.ok()) << labels.status().ToString();
-  ASSERT_EQ(labels->actions.size(), held_out.video.frames.size() - 1);
-  ASSERT_EQ(labels->states.size(), held_out.video.frames.size());
   // the labelled hand is near the true one, the labelled directions well above chance (1/3)
   double error = 0;
   for (size_t t = 0; t < labels->states.size(); ++t) {
@@ -472,7 +488,7 @@ TEST(LabelerPoseTest, FindsTheHandAndRecoversTheActions) {
 
   // the checkpoint labels alike
   const fs::path dir = fs::temp_directory_path() / ("labeler-pose-test-" + std::to_string(::getpid()));
-  ASSERT_TRUE((*labeler)->Save(dir.string()).ok());
+  ASSERT_TRUE(labeler->Save(dir.string()).ok());
   auto loaded = MakeLabeler("labeler-pose");
   ASSERT_TRUE(loaded.ok());
   Status load = (*loaded)->Load(dir.string());
@@ -509,13 +525,13 @@ TEST(LabelerPoseTest, FindsTheHandAndRecoversTheActions) {
   // a video it cannot place in the world: no camera, or another camera or size
   Video no_camera = VideoOf(held_out);
   no_camera.camera.reset();
-  auto refused = (*labeler)->Label(no_camera, "");
+  auto refused = labeler->Label(no_camera, "");
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_THAT(refused.status().message(), HasSubstr("does not say which camera rendered it"));
   Video moved = VideoOf(held_out);
   moved.camera->distance = 1.5;
-  refused = (*labeler)->Label(moved, "");
+  refused = labeler->Label(moved, "");
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(refused.status().message(), HasSubstr("is not the camera the detector was trained on"));
