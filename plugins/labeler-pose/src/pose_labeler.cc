@@ -4,10 +4,11 @@
 // its expected position) with its depth and gripper openness; the camera of the video lifts it
 // to the world; a moving average smooths the trajectory; an MLP trained on the few-shot experts'
 // true trajectories (noised as the detector errs) turns a window of it into the action of each
-// transition. Train fits the trajectory -> action model first (seconds), then the detector on
-// every frame_stride-th frame of the training episodes, their true hand projected through the
-// episode's camera as labels; with validation episodes it keeps the detector of the lowest
-// validation loss and stops early.
+// transition (by default it predicts the mocap's lead on the hand, and the actions are those that
+// keep a mocap started at the first frame there). Train fits the trajectory -> action model
+// first (seconds), then the detector on every frame_stride-th frame of the training episodes,
+// their true hand projected through the episode's camera as labels; with validation episodes it
+// keeps the detector of the lowest validation loss and stops early.
 //
 // labeler-pose-oracle (ORACLE: ablations only): the same trajectory -> action model (trained on
 // true trajectories, without noise) applied to the true hand trajectory the generator recorded
@@ -170,6 +171,9 @@ struct Header {
       if (j.contains("measured")) h.measured = j["measured"];
     } catch (const std::exception& e) {
       return InvalidArgumentError(where + ": not a labeler-pose checkpoint header: " + e.what());
+    }
+    if (!(h.mocap_offset_cm > 0)) {
+      return InvalidArgumentError(where + ": mocap_offset_cm is " + std::to_string(h.mocap_offset_cm) + "; it must be positive");
     }
     if (h.target != "action" && h.target != "mocap") {
       return InvalidArgumentError(where + ": target is \"" + h.target + "\"; this version reads \"action\" or \"mocap\"");
