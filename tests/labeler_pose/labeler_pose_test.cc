@@ -345,7 +345,7 @@ TEST(HandTrackTest, MocapOffsetsAndTheTrackingActionsInvertEachOther) {
   // the synthetic episode's hand follows a mocap that moves 1 cm per unit action, with a lag
   const Episode e = Synthetic(7);
   const HandTrack track = TrackOfStates(e.states);
-  const std::vector<Vec3> offsets = MocapOffsets(track, e.actions, /*max_cm=*/100);
+  const std::vector<Vec3> offsets = MocapOffsets(track, track, e.actions, /*max_cm=*/100);
   ASSERT_EQ(offsets.size(), e.actions.size());
   // the first action moves the mocap from the resting hand by 1 cm per unit
   EXPECT_NEAR(offsets[0][0], e.actions[0][0], 1e-9);
@@ -363,7 +363,7 @@ TEST(HandTrackTest, MocapOffsetsAndTheTrackingActionsInvertEachOther) {
     held.openness.push_back(1);
     push.push_back({0, 0, -1, 0});
   }
-  const std::vector<Vec3> lead = MocapOffsets(held, push, /*max_cm=*/3);
+  const std::vector<Vec3> lead = MocapOffsets(held, held, push, /*max_cm=*/3);
   EXPECT_NEAR(lead[1][2], -2, 1e-9);
   EXPECT_NEAR(lead[29][2], -3, 1e-9);
   const std::vector<Vec3> pushed = ActionsTrackingMocap(held, lead);

@@ -138,10 +138,6 @@ std::vector<float> ResponseMirror(const ResponseShape& shape, float sx, float sy
   return sign;
 }
 
-std::vector<Vec3> MocapOffsets(const HandTrack& track, const std::vector<Action>& actions, double max_cm) {
-  return MocapOffsets(track, track, actions, max_cm);
-}
-
 std::vector<Vec3> MocapOffsets(const HandTrack& truth, const HandTrack& seen, const std::vector<Action>& actions,
                                double max_cm) {
   std::vector<Vec3> offsets;

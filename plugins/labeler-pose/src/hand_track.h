@@ -80,16 +80,12 @@ void ResponseFeatures(const HandTrack& track, const ResponseShape& shape, size_t
 std::vector<float> ResponseMirror(const ResponseShape& shape, float sx, float sy);
 
 /// Where the mocap target stands after each action relative to the hand before it, in
-/// centimetres: the mocap starts at the first frame's hand and moves 1 cm per unit of each
-/// action (clamped to [-1, 1]), as the engine's tasks move it; each offset is clamped to
-/// [-max_cm, max_cm] per axis (a hand held against a part lets the mocap run far ahead, which
-/// the video cannot show; beyond max_cm it reads as "pushing"). One offset per action; the
-/// track needs at least as many frames as there are actions.
-std::vector<Vec3> MocapOffsets(const HandTrack& track, const std::vector<Action>& actions, double max_cm);
-
-/// The same with the mocap moved from `truth`'s first frame and its lead taken on `seen`, the
-/// track as the labeler sees it (noised and smoothed): what a model reading `seen` must predict
-/// so that `seen` plus the lead is the true mocap, its reading error included.
+/// centimetres: the mocap starts at `truth`'s first frame and moves 1 cm per unit of each action
+/// (clamped to [-1, 1]), as the engine's tasks move it; the lead is taken on `seen` (the true
+/// track itself, or the track as the labeler reads it, noised and smoothed: then `seen` plus the
+/// lead is the true mocap, the reading error included) and clamped to [-max_cm, max_cm] per axis
+/// (a hand held against a part lets the mocap run far ahead, which the video cannot show; beyond
+/// max_cm it reads as "pushing"). One offset per action, as far as `seen` has frames.
 std::vector<Vec3> MocapOffsets(const HandTrack& truth, const HandTrack& seen, const std::vector<Action>& actions,
                                double max_cm);
 
