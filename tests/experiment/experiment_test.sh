@@ -161,6 +161,47 @@ with h5py.File(play["dir"] + "/datasets/drawer-open.hdf5", "r") as f:
 print("labeler play re-runs only the labeler and what is downstream of it OK")
 PY
 
+# 3c. the few-shot tasks as generated demos too (few_shot_data = "generated"): the few-shot task
+# is generated and labelled like the zero-shot one, and the policy beside the baseline learns
+# from the labelled demos alone (no expert dataset); the baseline and the zero-shot demos are kept
+run "$work/g" --set experiment.validate=false --set 'experiment.few_shot_data="generated"'
+"$python" - "$work/g" <<'PY'
+import json, sys, tomllib
+d = sys.argv[1]
+stages = json.load(open(d + "/stages.json"))
+r = json.load(open(d + "/results.json"))
+by = lambda text: [s for s in stages if text in s["label"]]
+(gen_few,) = by("generate drawer-open (few-shot)")
+(lab_few,) = by("label drawer-open with")
+(gen_zero,) = by("generate drawer-close from")
+(collect,) = [s for s in stages if s["job"] == "collect"]
+assert gen_zero["cached"] and not gen_few["cached"] and not lab_few["cached"], [(s["label"], s["cached"]) for s in stages]
+(train,) = by("on generated demos only")
+datasets = tomllib.load(open(train["dir"] + "/stage.toml", "rb"))["train"]["datasets"]
+assert lab_few["dir"] + "/dataset.hdf5" in datasets and not any(collect["dir"] in p for p in datasets), datasets
+(baseline,) = by("on experts only")
+assert baseline["cached"], baseline
+assert collect["dir"] + "/datasets" in tomllib.load(open(baseline["dir"] + "/stage.toml", "rb"))["train"]["datasets"]
+(split,) = r["splits"]
+assert sorted(split["generated"]) == ["drawer-close", "drawer-open"], split["generated"]
+assert r["provenance"]["few_shot_data"] == "generated", r["provenance"]
+md = open(d + "/results.md").read()
+assert "| group | zero-shot: expert only | zero-shot: generated demos only |" in md, md
+assert "3 generated demos per task, few-shot and zero-shot" in md, md
+print("few-shot tasks as generated demos OK")
+PY
+grep -q "zero-shot drawer-close: generated demos only" "$work/g.log" || { cat "$work/g.log"; exit 1; }
+set +e
+"$demogen" experiment "$work/tiny.toml" --set 'experiment.few_shot_data="generated"' --set experiment.generated=false \
+  --out "$work/bad5" > "$work/bad5.log" 2>&1
+code=$?
+"$demogen" experiment "$work/tiny.toml" --set 'experiment.few_shot_data="generate"' --out "$work/bad6" > "$work/bad6.log" 2>&1
+code6=$?
+set -e
+[ "$code" -eq 2 ] && grep -q 'few_shot_data = "generated" generates the few-shot tasks' "$work/bad5.log" ||
+  { echo "exit $code"; cat "$work/bad5.log"; exit 1; }
+[ "$code6" -eq 2 ] && grep -q "did you mean 'generated'" "$work/bad6.log" || { echo "exit $code6"; cat "$work/bad6.log"; exit 1; }
+
 # 4. kill -9 mid-stage (the generated demos' labelling or a policy's training), then rerun
 cache="$work/cache2"
 setsid "$demogen" experiment "$work/tiny.toml" --set experiment.cache_dir="\"$cache\"" --out "$work/killed" \

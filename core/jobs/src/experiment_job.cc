@@ -144,6 +144,12 @@ type = "bool"
 doc = "also train and evaluate the paper's baseline: the policy on the few-shot experts only"
 default = true
 
+[few_shot_data]
+type = "string"
+doc = "what the policy trained with the generated demos learns of the few-shot tasks: \"experts\", their scripted experts (beside the zero-shot tasks' labelled demos); \"generated\", demos generated from their sentences (seeds generate_first_seed..) and labelled by the learned labeler like the zero-shot tasks', so that every action the policy learns is a label of one labeler (the paper: the pipeline 'uses the generated demonstrations, covering both few-shot and zero-shot tasks'); \"both\", the experts and those demos. The baseline learns from the experts whatever this says"
+default = "experts"
+choices = ["experts", "generated", "both"]
+
 [generated]
 type = "bool"
 doc = "generate, label and train on the zero-shot tasks' demos (the paper's pipeline); false: the experts-only baseline alone (no labeler, no generation; needs baseline = true), e.g. for a state policy no labeler can feed"
@@ -547,6 +553,13 @@ std::string ReportMarkdown(const ordered_json& results) {
       (p["labeler_oracle"].get<bool>() ? " (ORACLE ablation)" : " (learned)") + "; planner " +
       p["planner"].get<std::string>() + "; policy " + p["policy"].get<std::string>() + "; generated in " +
       p["generate_simulator"].get<std::string>() + ".*\n\n";
+  // the policy beside the baseline: what it learned from (older results name none: the experts + zero-shot demos)
+  const std::string gen = p.value("generated_policy", std::string("experts + generated demos"));
+  const std::string data = p.value("few_shot_data", std::string("experts"));
+  const std::string gen_doc =
+      data == "experts"     ? "on those plus the labelled generated demos of the zero-shot tasks"
+      : data == "generated" ? "on the labelled generated demos of every task, few-shot and zero-shot (no expert action)"
+                            : "on those plus the labelled generated demos of every task, few-shot and zero-shot";
   md << "# " << results["name"].get<std::string>() << ": the paper's experiment\n\n";
   md << "Provenance: " << p["line"].get<std::string>() << "\n\n";
   for (const auto& split : results["splits"]) {
@@ -554,8 +567,9 @@ std::string ReportMarkdown(const ordered_json& results) {
     md << "## Zero-shot " << zero << " (few-shot: " << few << ")\n\n";
     md << "Groups accomplished (success rate >= " << Fixed(results["threshold"].get<double>(), 2)
        << "); the paper's Table 4. Expert only: the policy trained on the few-shot experts only (the "
-          "paper's baseline); expert + generated: on those plus the labelled generated demos of the zero-shot tasks.\n\n";
-    md << "| group | zero-shot: expert only | zero-shot: expert + generated | few-shot: expert only | few-shot: expert + generated |\n";
+          "paper's baseline); "
+       << gen << ": " << gen_doc << ".\n\n";
+    md << "| group | zero-shot: expert only | zero-shot: " << gen << " | few-shot: expert only | few-shot: " << gen << " |\n";
     md << "|---|---|---|---|---|\n";
     std::set<std::string> group_names;
     std::vector<std::string> order;
@@ -577,7 +591,7 @@ std::string ReportMarkdown(const ordered_json& results) {
        << Count(Find(split, kGenerated, "zero_shot")) << " | " << Count(Find(split, kExpertOnly, "few_shot")) << " | "
        << Count(Find(split, kGenerated, "few_shot")) << " |\n\n" << provenance;
     md << "Per task: successes and Wilson 95% interval.\n\n";
-    md << "| task | set | generated demos accomplished | expert only | 95% | expert + generated | 95% |\n";
+    md << "| task | set | generated demos accomplished | expert only | 95% | " << gen << " | 95% |\n";
     md << "|---|---|---|---|---|---|---|\n";
     for (const char* set : {"zero_shot", "few_shot"}) {
       if (!Find(split, kExpertOnly, set) && !Find(split, kGenerated, set)) continue;  // not evaluated
@@ -650,10 +664,21 @@ Status RunExperimentJob(JobContext& context) {
   const int64_t policy_seed = config.doc.table[std::string(PolicyLearner::kKind)]["config"]["seed"].value_or(int64_t{0});
   const bool validate = *section.GetBool("validate");
   const bool generate_demos = *section.GetBool("generated");
+  const std::string few_shot_data = *section.GetString("few_shot_data");
+  const bool few_shot_experts = few_shot_data != "generated", few_shot_generated = few_shot_data != "experts";
   const std::string labeler = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
   const uint64_t labeler_flags = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->flags;
   const bool oracle = (labeler_flags & DEMOGEN_PLUGIN_FLAG_ORACLE) != 0;
   const auto& policy_info = *config.plugins.at(std::string(PolicyLearner::kKind)).info;
+  if (!generate_demos && few_shot_generated) {
+    return InvalidArgumentError("experiment: few_shot_data = \"" + few_shot_data +
+                                "\" generates the few-shot tasks' demos, and generated = false generates none. Fix: "
+                                "generated = true, or few_shot_data = \"experts\"");
+  }
+  // what the policy beside the baseline learns from, for people
+  const std::string generated_name = few_shot_data == "experts"    ? "experts + generated demos"
+                                     : few_shot_data == "generated" ? "generated demos only"
+                                                                    : "experts + generated demos of every task";
   if (!generate_demos && !baseline) {
     return InvalidArgumentError("experiment: generated = false and baseline = false leave nothing to train. Fix: "
                                 "experiment.baseline = true (the experts-only baseline), or generated = true");
@@ -766,10 +791,17 @@ Status RunExperimentJob(JobContext& context) {
     }
 
     std::vector<std::string> labelled;
-    for (const auto& task : generate_demos ? split.zero : std::vector<std::string>{}) {
+    std::vector<std::string> generated_tasks;
+    if (generate_demos) {
+      if (few_shot_generated) generated_tasks = split.few;
+      generated_tasks.insert(generated_tasks.end(), split.zero.begin(), split.zero.end());
+    }
+    for (const auto& task : generated_tasks) {
       const tasks::TaskDefinition* definition = *suite.Find(task);
+      const bool few_task = std::find(split.few.begin(), split.few.end(), task) != split.few.end();
       Stage generate = BaseStage(config, "generate", generate_kinds);
-      generate.label = tag + " · generate " + task + " from \"" + definition->info.instruction + "\"";
+      generate.label = tag + " · generate " + task + (few_task ? " (few-shot)" : "") + " from \"" +
+                       definition->info.instruction + "\"";
       SetPath(&generate.doc, "generate.sentence", definition->info.instruction);
       SetPath(&generate.doc, "generate.demos", int64_t{demos});
       SetPath(&generate.doc, "generate.first_seed", generate_first_seed);
@@ -814,12 +846,13 @@ Status RunExperimentJob(JobContext& context) {
       if ((!generated && !baseline) || (generated && !generate_demos)) continue;
       // the policy, or an ensemble of policy_seeds of it (the first stage is the single policy's,
       // so its cache serves both)
-      std::vector<std::string> datasets = {experts_dir.string()};
+      std::vector<std::string> datasets;
+      if (!generated || few_shot_experts) datasets.push_back(experts_dir.string());
       if (generated) datasets.insert(datasets.end(), labelled.begin(), labelled.end());
       std::vector<std::string> members;
       for (int k = 0; k < policy_seeds; ++k) {
         Stage train = BaseStage(config, "train", {std::string(PolicyLearner::kKind)});
-        train.label = tag + " · train " + policy + (generated ? " on experts + generated demos" : " on experts only") +
+        train.label = tag + " · train " + policy + (generated ? " on " + generated_name : " on experts only") +
                       (k > 0 ? " (seed " + std::to_string(policy_seed + k) + ")" : "");
         SetPath(&train.doc, "train.datasets", StringArray(datasets));
         SetPath(&train.doc, "train.tasks", StringArray(generated ? both : split.few));
@@ -835,7 +868,7 @@ Status RunExperimentJob(JobContext& context) {
         if (!zero_set && !evaluate_few_shot) continue;
         Stage eval = BaseStage(config, "eval", {"simulator", std::string(PolicyLearner::kKind)});
         eval.label = tag + " · evaluate " + policy + (members.empty() ? "" : " ensemble") +
-                     (generated ? " (experts + generated)" : " (experts only)") +
+                     (generated ? " (" + generated_name + ")" : " (experts only)") +
                      " on the " + (zero_set ? "zero-shot" : "few-shot") + " tasks";
         SetPath(&eval.doc, "eval.checkpoint", checkpoint.string());
         if (!members.empty()) SetPath(&eval.doc, "eval.ensemble", StringArray(members));
@@ -888,7 +921,9 @@ Status RunExperimentJob(JobContext& context) {
       {"generate_simulator", generate_simulator.empty() ? simulator : generate_simulator},
       {"record_oracle_actions", record_oracle},
       {"validate", validate},
-      {"generated", generate_demos}};
+      {"generated", generate_demos},
+      {"few_shot_data", few_shot_data},
+      {"generated_policy", generated_name}};
   std::string line = (generate_demos ? "labeler " + provenance["labeler"].get<std::string>() +
                                            (oracle ? " (ORACLE ablation: not a learned labeler)" : " (learned)")
                                      : std::string("no labeler (experiment.generated = false)")) +
@@ -897,9 +932,12 @@ Status RunExperimentJob(JobContext& context) {
                      provenance["generator"].get<std::string>() +
                      (generate_simulator.empty() || generate_simulator == simulator ? "" : " in " + generate_simulator) + "; policy " + provenance["policy"].get<std::string>() +
                      "; simulator " + provenance["simulator"].get<std::string>() + "; " + std::to_string(experts) +
-                     " expert demos per few-shot task, " +
-                     (generate_demos ? std::to_string(demos) + " generated demos per zero-shot task (seeds " +
-                                           std::to_string(generate_first_seed) + "..), "
+                     " expert demos per few-shot task" +
+                     (generate_demos && !few_shot_experts ? " (the baseline's only: the other policy learns labels alone)" : "") +
+                     ", " +
+                     (generate_demos ? std::to_string(demos) + " generated demos per " +
+                                           (few_shot_generated ? "task, few-shot and zero-shot" : "zero-shot task") +
+                                           " (seeds " + std::to_string(generate_first_seed) + "..), "
                                      : std::string("no generated demos (experiment.generated = false), ")) +
                      std::to_string(eval_episodes) +
                      " evaluation episodes per task (seeds " + std::to_string(eval_first_seed) + "..), " +
@@ -966,7 +1004,7 @@ Status RunExperimentJob(JobContext& context) {
       if (evals == split.evals.end() || !evals->second.count("zero_shot")) continue;
       const fs::path rollout = stages[evals->second.at("zero_shot")].dir / "videos" / task / "episode_0.mp4";
       if (fs::exists(rollout)) {
-        videos.push_back({rollout, "evaluation episode 0 of " + task + ", the policy on experts + generated demos"});
+        videos.push_back({rollout, "evaluation episode 0 of " + task + ", the policy on " + generated_name});
       }
     }
   }
@@ -978,7 +1016,7 @@ Status RunExperimentJob(JobContext& context) {
     const std::string zero = s["zero_shot"].get<std::string>();
     std::printf("zero-shot %s:", zero.c_str());
     if (Find(s, kGenerated, "zero_shot")) {
-      std::printf(" experts + generated demos %s groups", Count(Find(s, kGenerated, "zero_shot")).c_str());
+      std::printf(" %s %s groups", generated_name.c_str(), Count(Find(s, kGenerated, "zero_shot")).c_str());
     }
     if (Find(s, kExpertOnly, "zero_shot")) {
       std::printf("%s experts only %s", Find(s, kGenerated, "zero_shot") ? "," : "",

@@ -199,7 +199,8 @@ Expected<std::vector<Plot>> WriteReportPlots(const ordered_json& results, const 
     std::vector<std::string> tasks;
     for (const auto& t : split["zero_shot_tasks"]) tasks.push_back(t.get<std::string>());
     // success per zero-shot task, expert only against expert + generated
-    Series e{"expert only", {}, expert}, g{"expert + generated", {}, generated};
+    const std::string gen = results["provenance"].value("generated_policy", std::string("experts + generated demos"));
+    Series e{"expert only", {}, expert}, g{gen, {}, generated};
     for (const auto& t : tasks) {
       e.values.push_back(TaskRate(Eval(split, "expert_only", "zero_shot"), t));
       g.values.push_back(TaskRate(Eval(split, "expert_generated", "zero_shot"), t));
@@ -208,8 +209,7 @@ Expected<std::vector<Plot>> WriteReportPlots(const ordered_json& results, const 
     if (Eval(split, "expert_only", "zero_shot")) success.push_back(e);
     success.push_back(g);
     Plot p{dir / (zero + "-success.png"),
-           "Zero-shot success per task (" + zero + "), the policy on the few-shot experts only and on the experts "
-           "plus the labelled generated demos; the line at 0.5 is where the paper counts a group accomplished"};
+           "Zero-shot success per task (" + zero + "), the policy on the few-shot experts only and on " + gen + "; the line at 0.5 is where the paper counts a group accomplished"};
     DEMOGEN_RETURN_IF_ERROR(WritePng(p.file, BarChart("zero-shot success per task: " + zero, tasks, success)));
     plots.push_back(p);
     // label agreement per task
