@@ -19,6 +19,7 @@ labeler_time_limit_s = 0.0
 policy_time_limit_s = 0.0
 validate = true
 policy_seeds = 1
+few_shot_data = "experts"  # paper.toml's "generated" is tested on its own (experiment_test.sh, 3c)
 [policy_learner.config]
 image_size = 32
 max_steps = 20
