@@ -933,7 +933,7 @@ Status RunExperimentJob(JobContext& context) {
                      (generate_simulator.empty() || generate_simulator == simulator ? "" : " in " + generate_simulator) + "; policy " + provenance["policy"].get<std::string>() +
                      "; simulator " + provenance["simulator"].get<std::string>() + "; " + std::to_string(experts) +
                      " expert demos per few-shot task" +
-                     (generate_demos && !few_shot_experts ? " (the baseline's only: the other policy learns labels alone)" : "") +
+                     (generate_demos && !few_shot_experts ? " (for the labeler and the baseline: the other policy learns from labels alone)" : "") +
                      ", " +
                      (generate_demos ? std::to_string(demos) + " generated demos per " +
                                            (few_shot_generated ? "task, few-shot and zero-shot" : "zero-shot task") +
