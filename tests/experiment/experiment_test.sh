@@ -192,14 +192,9 @@ print("few-shot tasks as generated demos OK")
 PY
 grep -q "zero-shot drawer-close: generated demos only" "$work/g.log" || { cat "$work/g.log"; exit 1; }
 set +e
-"$demogen" experiment "$work/tiny.toml" --set 'experiment.few_shot_data="generated"' --set experiment.generated=false \
-  --out "$work/bad5" > "$work/bad5.log" 2>&1
-code=$?
 "$demogen" experiment "$work/tiny.toml" --set 'experiment.few_shot_data="generate"' --out "$work/bad6" > "$work/bad6.log" 2>&1
 code6=$?
 set -e
-[ "$code" -eq 2 ] && grep -q 'few_shot_data = "generated" generates the few-shot tasks' "$work/bad5.log" ||
-  { echo "exit $code"; cat "$work/bad5.log"; exit 1; }
 [ "$code6" -eq 2 ] && grep -q "did you mean 'generated'" "$work/bad6.log" || { echo "exit $code6"; cat "$work/bad6.log"; exit 1; }
 
 # 4. kill -9 mid-stage (the generated demos' labelling or a policy's training), then rerun
@@ -285,7 +280,9 @@ set -e
   { echo "exit $code5"; cat "$work/bc1.log"; exit 1; }
 [ "$code6" -eq 2 ] && grep -q "leave nothing to train" "$work/bc2.log" || { echo "exit $code6"; cat "$work/bc2.log"; exit 1; }
 [ ! -e "$work/cache-bc" ] || { echo "a stage ran although the experiment was refused"; ls "$work/cache-bc"; exit 1; }
-"$demogen" experiment "$work/tiny-bc.toml" --set experiment.generated=false --out "$work/bc3" > "$work/bc3.log" 2>&1 ||
+# (the experiment configs' few_shot_data = "generated" has nothing to say without generated demos)
+"$demogen" experiment "$work/tiny-bc.toml" --set experiment.generated=false --set 'experiment.few_shot_data="generated"' \
+  --out "$work/bc3" > "$work/bc3.log" 2>&1 ||
   { cat "$work/bc3.log"; exit 1; }
 grep -q "zero-shot drawer-close: experts only" "$work/bc3.log" || { cat "$work/bc3.log"; exit 1; }
 grep -q "no generated demos (experiment.generated = false)" "$work/bc3/results.md" || { cat "$work/bc3/results.md"; exit 1; }

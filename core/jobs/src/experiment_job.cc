@@ -146,7 +146,7 @@ default = true
 
 [few_shot_data]
 type = "string"
-doc = "what the policy trained with the generated demos learns of the few-shot tasks: \"experts\", their scripted experts (beside the zero-shot tasks' labelled demos); \"generated\", demos generated from their sentences (seeds generate_first_seed..) and labelled by the learned labeler like the zero-shot tasks', so that every action the policy learns is a label of one labeler (the paper: the pipeline 'uses the generated demonstrations, covering both few-shot and zero-shot tasks'); \"both\", the experts and those demos. The baseline learns from the experts whatever this says"
+doc = "what the policy trained with the generated demos learns of the few-shot tasks: \"experts\", their scripted experts (beside the zero-shot tasks' labelled demos); \"generated\", demos generated from their sentences (seeds generate_first_seed..) and labelled by the learned labeler like the zero-shot tasks', so that every action the policy learns is a label of one labeler (the paper: the pipeline 'uses the generated demonstrations, covering both few-shot and zero-shot tasks'); \"both\", the experts and those demos. The baseline learns from the experts whatever this says; with generated = false it says nothing"
 default = "experts"
 choices = ["experts", "generated", "both"]
 
@@ -665,16 +665,12 @@ Status RunExperimentJob(JobContext& context) {
   const bool validate = *section.GetBool("validate");
   const bool generate_demos = *section.GetBool("generated");
   const std::string few_shot_data = *section.GetString("few_shot_data");
+  // with generated = false there is no policy beside the baseline, and nothing for it to say
   const bool few_shot_experts = few_shot_data != "generated", few_shot_generated = few_shot_data != "experts";
   const std::string labeler = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->name;
   const uint64_t labeler_flags = config.plugins.at(std::string(DynamicsLabeler::kKind)).info->flags;
   const bool oracle = (labeler_flags & DEMOGEN_PLUGIN_FLAG_ORACLE) != 0;
   const auto& policy_info = *config.plugins.at(std::string(PolicyLearner::kKind)).info;
-  if (!generate_demos && few_shot_generated) {
-    return InvalidArgumentError("experiment: few_shot_data = \"" + few_shot_data +
-                                "\" generates the few-shot tasks' demos, and generated = false generates none. Fix: "
-                                "generated = true, or few_shot_data = \"experts\"");
-  }
   // what the policy beside the baseline learns from, for people
   const std::string generated_name = few_shot_data == "experts"    ? "experts + generated demos"
                                      : few_shot_data == "generated" ? "generated demos only"
