@@ -368,6 +368,49 @@ TEST(GeneratorRenderTest, StepBudgetCutsTheRunAndIsReported) {
   EXPECT_EQ(demo->video.frames.size(), 11u);
 }
 
+TEST(GeneratorRenderTest, AStepWhoseHandStopsMovingEndsStalledWhenStallStepsIsOn) {
+  auto off = MakeGenerator("record_oracle_actions = true");
+  auto on = MakeGenerator("record_oracle_actions = true\nstall_steps = 10\nstall_cm = 0.5");
+  auto sim = MakeSimulator();
+  ASSERT_TRUE(off && on && sim);
+  // a target 30 cm under the goal marker, below the table and the mocap's range: the hand gets
+  // there as far as it can and stops; then a reach the hand can finish
+  MotionPlan plan;
+  plan.task = "reach";
+  plan.steps = {Step("descend", "goal", {0, 0, -0.3}, -1, 10, 0.01, 200), ReachPlan().steps[0]};
+  GenerateRequest request = RequestFor("reach", 1, sim.get(), plan);
+  auto a = off->Generate(request);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  auto b = on->Generate(request);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  json meta_a = Meta(*a), meta_b = Meta(*b);
+  EXPECT_EQ(meta_a["plan_steps"][0]["status"], "timed_out");
+  EXPECT_EQ(meta_a["plan_steps"][0]["control_steps"], 200);
+  EXPECT_EQ(meta_a["stalled_plan_steps"], 0);
+  EXPECT_EQ(meta_b["plan_steps"][0]["status"], "stalled");
+  const int stalled_after = meta_b["plan_steps"][0]["control_steps"];
+  EXPECT_GE(stalled_after, 10);
+  EXPECT_LT(stalled_after, 100) << "the hand stops within a few dozen steps of a 30 cm plunge";
+  EXPECT_EQ(meta_b["stalled_plan_steps"], 1);
+  EXPECT_EQ(meta_b["stall_steps"], 10);
+  // the last 10 steps of the stalled step moved the hand less than 0.5 cm, the 10 before more
+  const auto& hands = meta_b["oracle_hand"];
+  auto hand = [&](int frame) { return Vec3{hands[frame][0], hands[frame][1], hands[frame][2]}; };
+  EXPECT_LT(Distance(hand(stalled_after), hand(stalled_after - 10)), 0.005);
+  EXPECT_GE(Distance(hand(stalled_after - 1), hand(stalled_after - 11)), 0.005) << "it ends at the first such step";
+  // the next step runs as it would have: both demos end with the reach completed
+  EXPECT_EQ(meta_a["plan_steps"][1]["status"], "completed");
+  EXPECT_EQ(meta_b["plan_steps"][1]["status"], "completed");
+  EXPECT_LT(meta_b["executed_steps"].get<int>(), meta_a["executed_steps"].get<int>() - 100);
+  // a step that keeps moving is never stalled: the reach alone takes the same steps either way
+  GenerateRequest reach = RequestFor("reach", 1, sim.get(), ReachPlan());
+  auto c = off->Generate(reach);
+  auto d = on->Generate(reach);
+  ASSERT_TRUE(c.ok() && d.ok());
+  EXPECT_EQ(Meta(*c)["executed_steps"], Meta(*d)["executed_steps"]);
+  EXPECT_EQ(Meta(*d)["plan_steps"][0]["status"], "completed");
+}
+
 TEST(GeneratorRenderTest, GripHoldsPositionAndClosesForItsSteps) {
   auto gen = MakeGenerator();
   auto sim = MakeSimulator();

@@ -14,6 +14,8 @@ struct RenderGeneratorConfig {
   double pose_finger_radius = 0.008;
   bool record_oracle_actions = false;
   double epsilon = 0.0;
+  int stall_steps = 0;
+  double stall_cm = 0.5;
 
   template <typename Archive>
   void Serialize(Archive* a) {
@@ -38,6 +40,16 @@ struct RenderGeneratorConfig {
              "draw in [-1, 1]^4 (hand and fingers; the controller corrects from where that leaves the "
              "hand), drawn from a stream seeded by the request's seed; 0 = the plan tracked exactly",
              Range{0, 1});
+    a->Visit(DEMOGEN_NVP(stall_steps),
+             "a moving plan step whose hand has moved less than stall_cm over its last stall_steps control "
+             "steps ends there (status \"stalled\") and the next step begins, instead of pressing on to the "
+             "step's max_steps: a hand blocked by a part or creeping toward a target it cannot reach is not "
+             "shown for longer than this (a video whose frames do not change says nothing of when to go "
+             "on). Read from the hand alone, never from the task; hold steps (grip, release) are never "
+             "stalled; 0 = off (every step runs to its tolerance or its max_steps)",
+             Range{0, 100000});
+    a->Visit(DEMOGEN_NVP(stall_cm), "with stall_steps: how far (cm) the hand must move over stall_steps steps",
+             Range{0.0, 100.0});
     a->Visit(DEMOGEN_NVP(record_oracle_actions),
              "ORACLE ABLATIONS ONLY: write the executed actions [dx, dy, dz, grip] into the "
              "metadata under \"oracle_actions\" and the true hand position and gripper openness "

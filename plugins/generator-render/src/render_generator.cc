@@ -206,7 +206,7 @@ class RenderGenerator final : public VideoGenerator {
     // the plan, step by step, under the total budget
     nlohmann::ordered_json steps_json = nlohmann::ordered_json::array();
     std::vector<std::array<double, 4>> actions;
-    int executed = 0, noisy = 0;
+    int executed = 0, noisy = 0, stalled = 0;
     bool budget_exhausted = false;
     // the noise's stream, independent of the layout's (as the experts' noise in demogen collect)
     std::mt19937_64 noise_rng(request.seed ^ 0x9e3779b97f4a7c15ULL);
@@ -219,11 +219,18 @@ class RenderGenerator final : public VideoGenerator {
       std::string status = "not_run";
       int taken = 0;
       double distance = Distance(TargetOf(refs[i], step, readout), readout.hand);
+      std::vector<Vec3> hands{readout.hand};  // this step's hand, one per control step taken
       if (!budget_exhausted) {
         for (;;) {
           distance = Distance(TargetOf(refs[i], step, readout), readout.hand);
           if (!hold && distance < step.tolerance) {
             status = "completed";
+            break;
+          }
+          if (!hold && config_.stall_steps > 0 && taken >= config_.stall_steps &&
+              Distance(hands[taken - config_.stall_steps], readout.hand) < config_.stall_cm / 100.0) {
+            status = "stalled";
+            ++stalled;
             break;
           }
           if (taken >= step.max_steps) {
@@ -251,6 +258,7 @@ class RenderGenerator final : public VideoGenerator {
           ++executed;
           ++taken;
           DEMOGEN_ASSIGN_OR_RETURN(readout, sim.Read());
+          hands.push_back(readout.hand);
           if (config_.record_oracle_actions) actions.push_back(action);
           DEMOGEN_RETURN_IF_ERROR(capture(executed, readout));
         }
@@ -275,6 +283,9 @@ class RenderGenerator final : public VideoGenerator {
                                    {"budget_exhausted", budget_exhausted},
                                    {"epsilon", config_.epsilon},
                                    {"noisy_steps", noisy},
+                                   {"stall_steps", config_.stall_steps},
+                                   {"stall_cm", config_.stall_cm},
+                                   {"stalled_plan_steps", stalled},
                                    {"plan_steps", steps_json},
                                    {"control_rate_hz", control_hz},
                                    {"full_rate", config_.full_rate},

@@ -11,7 +11,9 @@
 //     scale does, mocap += 0.01 * action, clipped to [gripper.mocap_low, mocap_high]; then
 //     Simulator::Step(Control{mocap, grip}).
 //   - A tracking step ends "completed" as soon as |hand - target| < tolerance (checked before
-//     each control step, so it may take none), "timed_out" after max_steps control steps.
+//     each control step, so it may take none), "timed_out" after max_steps control steps. A
+//     generator may also end one early when the hand stops moving ("stalled": generator-render's
+//     stall_steps, off by default).
 //   - A holding step keeps the mocap where it is, sets the gripper, and runs exactly max_steps
 //     control steps ("completed"); its entity is checked but its target is not used.
 #pragma once
