@@ -389,7 +389,7 @@ TEST(GeneratorRenderTest, AStepWhoseHandStopsMovingEndsStalledWhenStallStepsIsOn
   EXPECT_EQ(meta_a["stalled_plan_steps"], 0);
   EXPECT_EQ(meta_b["plan_steps"][0]["status"], "stalled");
   const int stalled_after = meta_b["plan_steps"][0]["control_steps"];
-  EXPECT_GE(stalled_after, 10);
+  ASSERT_GT(stalled_after, 10) << "the hand moves for the first steps of the plunge";
   EXPECT_LT(stalled_after, 100) << "the hand stops within a few dozen steps of a 30 cm plunge";
   EXPECT_EQ(meta_b["stalled_plan_steps"], 1);
   EXPECT_EQ(meta_b["stall_steps"], 10);
