@@ -297,6 +297,11 @@ assert [s["job"] for s in stages] == ["collect", "train", "eval", "eval"], [s["l
 assert list(split["policies"]) == ["expert_only"] and split["generated"] == {} and split["labels"] == {}, split
 assert split["policies"]["expert_only"]["zero_shot"]["tasks"]["drawer-close"]["episodes"] == 3, split
 assert r["provenance"]["generated"] is False and "policy-bc" in r["provenance"]["policy"], r["provenance"]
+# no policy learned from generated demos, whatever few_shot_data says: provenance and tables name none
+assert r["provenance"]["generated_policy"] == "none (experiment.generated = false)", r["provenance"]
+assert r["provenance"]["few_shot_data"] == "experts", r["provenance"]
+md = open(d + "/results.md").read()
+assert "generated demos only" not in md and "none (experiment.generated = false): not trained" in md, md
 print("state policy: refused with generated demos, baseline alone OK")
 PY
 

@@ -557,7 +557,8 @@ std::string ReportMarkdown(const ordered_json& results) {
   const std::string gen = p.value("generated_policy", std::string("experts + generated demos"));
   const std::string data = p.value("few_shot_data", std::string("experts"));
   const std::string gen_doc =
-      data == "experts"     ? "on those plus the labelled generated demos of the zero-shot tasks"
+      !p.value("generated", true) ? "not trained"
+      : data == "experts"          ? "on those plus the labelled generated demos of the zero-shot tasks"
       : data == "generated" ? "on the labelled generated demos of every task, few-shot and zero-shot (no expert action)"
                             : "on those plus the labelled generated demos of every task, few-shot and zero-shot";
   md << "# " << results["name"].get<std::string>() << ": the paper's experiment\n\n";
@@ -918,8 +919,9 @@ Status RunExperimentJob(JobContext& context) {
       {"record_oracle_actions", record_oracle},
       {"validate", validate},
       {"generated", generate_demos},
-      {"few_shot_data", few_shot_data},
-      {"generated_policy", generated_name}};
+      // without generated demos no policy learns from them: say so rather than the config's unused choice
+      {"few_shot_data", generate_demos ? few_shot_data : std::string("experts")},
+      {"generated_policy", generate_demos ? generated_name : std::string("none (experiment.generated = false)")}};
   std::string line = (generate_demos ? "labeler " + provenance["labeler"].get<std::string>() +
                                            (oracle ? " (ORACLE ablation: not a learned labeler)" : " (learned)")
                                      : std::string("no labeler (experiment.generated = false)")) +

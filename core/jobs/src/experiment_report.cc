@@ -207,7 +207,7 @@ Expected<std::vector<Plot>> WriteReportPlots(const ordered_json& results, const 
     }
     std::vector<Series> success;
     if (Eval(split, "expert_only", "zero_shot")) success.push_back(e);
-    success.push_back(g);
+    if (Eval(split, "expert_generated", "zero_shot") || success.empty()) success.push_back(g);
     Plot p{dir / (zero + "-success.png"),
            "Zero-shot success per task (" + zero + "), the policy on the few-shot experts only and on " + gen + "; the line at 0.5 is where the paper counts a group accomplished"};
     DEMOGEN_RETURN_IF_ERROR(WritePng(p.file, BarChart("zero-shot success per task: " + zero, tasks, success)));
