@@ -586,5 +586,51 @@ TEST(LabelerPoseOracleTest, LabelsTheRecordedTrajectoryAndRefusesWithoutIt) {
   EXPECT_THAT(refused.status().message(), HasSubstr("oracle_hand rows for"));
 }
 
+TEST(LabelerPoseOracleTest, ResponsePlayFalseLearnsTheResponseFromDemonstrationsOnly) {
+  // robot play: episodes whose actions are random jerks, not the purposeful motion of a demo
+  EpisodeList experts = Episodes(1, 6);
+  EpisodeList mixed = Episodes(1, 6), plays;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> jerk(-1.0, 1.0);
+  for (uint64_t seed = 200; seed < 204; ++seed) {
+    Episode play = Synthetic(seed);
+    play.provenance = "play";
+    for (Action& a : play.actions) a = {jerk(rng), jerk(rng), jerk(rng), jerk(rng)};
+    mixed.push_back(play);
+    plays.push_back(play);
+  }
+  const Episode held_out = Synthetic(500);
+  nlohmann::json hand = nlohmann::json::array();
+  for (const auto& s : held_out.states) hand.push_back({s[0], s[1], s[2], s[3]});
+  const std::string meta = nlohmann::json{{"oracle_hand", hand}}.dump();
+  auto labels_of = [&](const std::string& config, const EpisodeList& train) -> Expected<Labels> {
+    auto oracle = MakeLabeler("labeler-pose-oracle", config);
+    if (!oracle.ok()) return oracle.status();
+    Monitor monitor;
+    DEMOGEN_RETURN_IF_ERROR((*oracle)->Train(train, nullptr, monitor));
+    return (*oracle)->Label(VideoOf(held_out), meta);
+  };
+  auto alone = labels_of("", experts);
+  auto without_play = labels_of("response_play = false\n", mixed);
+  auto with_play = labels_of("", mixed);
+  ASSERT_TRUE(alone.ok()) << alone.status().ToString();
+  ASSERT_TRUE(without_play.ok()) << without_play.status().ToString();
+  ASSERT_TRUE(with_play.ok()) << with_play.status().ToString();
+  // play left out: the very model the demonstrations alone give; play in: another one
+  double moved = 0;
+  for (size_t t = 0; t < alone->actions.size(); ++t) {
+    for (int d = 0; d < 4; ++d) {
+      EXPECT_NEAR(without_play->actions[t][d], alone->actions[t][d], 1e-6) << t << " " << d;
+      moved = std::max(moved, std::abs(with_play->actions[t][d] - alone->actions[t][d]));
+    }
+  }
+  EXPECT_GT(moved, 1e-3) << "the play episodes should change a model trained on them";
+
+  // play alone leaves the response model nothing: refused, saying how to fix it
+  auto refused = labels_of("response_play = false\n", plays);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().message(), HasSubstr("set response_play = true"));
+}
+
 }  // namespace
 }  // namespace demogen::labeler_pose

@@ -434,6 +434,38 @@ TEST(SplitValidationTest, HoldsOutTheLastExpertEpisodesOfFewShotTasksOnly) {
   EXPECT_FALSE(SplitValidation(*source, -1).ok());
 }
 
+TEST(SplitHeldOutTasksTest, NothingOfAHeldOutTaskTrainsAndItsExpertsValidate) {
+  Scratch dir;
+  auto experts = WriteDataset(dir / "experts.hdf5", {"reach", "door-open", "drawer-open"}, 3);
+  auto play = WriteDataset(dir / "play.hdf5", {"reach", "door-open"}, 2, "play");
+  auto generated = WriteDataset(dir / "gen.hdf5", {"door-open"}, 2, "generated+labeler-idm", false);
+  auto source = DatasetEpisodeSource::Open({experts, play, generated});
+  ASSERT_TRUE(source.ok()) << source.status().ToString();
+  ASSERT_EQ(source->size(), 15u);
+  auto split = SplitHeldOutTasks(*source, {"door-open"});
+  ASSERT_TRUE(split.ok()) << split.status().ToString();
+  EXPECT_THAT(split->validation_tasks, ElementsAre("door-open"));
+  // door-open's three expert episodes validate; its play and generated episodes do not train
+  ASSERT_EQ(split->validation.size(), 3u);
+  for (size_t i = 0; i < split->validation.size(); ++i) {
+    EXPECT_EQ(split->validation.Info(i)->task.name, "door-open");
+    EXPECT_EQ(split->validation.Info(i)->provenance, "expert");
+  }
+  ASSERT_EQ(split->train.size(), 8u);  // reach 3 + 2 play, drawer-open 3
+  for (size_t i = 0; i < split->train.size(); ++i) EXPECT_NE(split->train.Info(i)->task.name, "door-open");
+
+  // a task evaluated zero-shot, one without experts, or all of them: refused, saying why
+  auto zero_shot = SplitHeldOutTasks(*source, {"door-open"}, /*excluded_tasks=*/{"door-open"});
+  ASSERT_FALSE(zero_shot.ok());
+  EXPECT_THAT(zero_shot.status().message(), HasSubstr("'door-open' is evaluated zero-shot"));
+  auto absent = SplitHeldOutTasks(*source, {"window-open"});
+  ASSERT_FALSE(absent.ok());
+  EXPECT_THAT(absent.status().message(), HasSubstr("'window-open' has no expert episode"));
+  auto all = SplitHeldOutTasks(*source, {"reach", "door-open", "drawer-open"});
+  ASSERT_FALSE(all.ok());
+  EXPECT_THAT(all.status().message(), HasSubstr("leaves no episode to train on"));
+}
+
 TEST(HostTrainingMonitorTest, AppendsEveryReportToMetrics) {
   Scratch dir;
   auto run = RunDirectory::Create("", "", (dir / "run").string());

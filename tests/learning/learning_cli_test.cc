@@ -147,6 +147,39 @@ TEST_F(LearningCliTest, TrainHoldsOutFewShotValidationAndSavesACheckpoint) {
   EXPECT_EQ(ReadJson(Dir("eval-own-config") / "results.json")["policy"]["config"], "this run's [policy_learner.config]");
 }
 
+TEST_F(LearningCliTest, TrainValidatesOnWholeTasksItNeverTrainsOn) {
+  const fs::path out = Dir("held-out");
+  Result r = Cli("train " + Fixture() + " --datasets " + Datasets().string() + " --validation-tasks door-open --out " +
+                 out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("held out whole (train.validation_tasks)"));
+  json summary = ReadJson(out / "train.json");
+  EXPECT_EQ(summary["episodes"]["train"], 3);
+  EXPECT_EQ(summary["episodes"]["validation"], 3);
+  EXPECT_EQ(summary["validation_tasks"], json({"door-open"}));
+  EXPECT_EQ(summary["tasks"]["door-open"]["train_episodes"], 0);
+  EXPECT_EQ(summary["tasks"]["door-open"]["validation_episodes"], 3);
+  EXPECT_EQ(summary["tasks"]["reach"]["train_episodes"], 3);
+  EXPECT_EQ(summary["tasks"]["reach"]["validation_episodes"], 0);
+  EXPECT_THAT(summary["validation"].get<std::string>(), HasSubstr("held out whole"));
+  const json checkpoint = ReadJson(out / "checkpoint");
+  const json& seen = checkpoint["record"];
+  EXPECT_EQ(seen["train_tasks"], json({"reach"}));
+  EXPECT_EQ(seen["validation_tasks"], json({"door-open"}));
+
+  // a held-out task that is evaluated zero-shot, or that the datasets hold no expert of: refused
+  Result zero_shot = Cli("train " + Fixture() + " --datasets " + Datasets().string() +
+                         " --tasks reach --zero-shot-tasks door-open --validation-tasks door-open --out " +
+                         Dir("held-out-zs").string());
+  EXPECT_NE(zero_shot.code, 0) << zero_shot.output;
+  EXPECT_THAT(zero_shot.output, HasSubstr("validation task 'door-open' is evaluated zero-shot"));
+  Result leak = Cli("train " + Fixture() + " --datasets " + Datasets().string() +
+                    " --validation-tasks window-open --out " + Dir("held-out-absent").string());
+  EXPECT_NE(leak.code, 0) << leak.output;
+  EXPECT_THAT(leak.output, HasSubstr("train.validation_tasks: validation task 'window-open' has no expert episode"));
+  EXPECT_FALSE(fs::exists(Dir("held-out-absent") / "checkpoint"));
+}
+
 TEST_F(LearningCliTest, TrainRefusesExpertDemosOfZeroShotTasks) {
   Result r = Cli("train " + Fixture() + " --datasets " + Datasets().string() + " --zero-shot-tasks door-open --out " +
                  Dir("leak").string());

@@ -261,4 +261,40 @@ Expected<EpisodeSplit> SplitValidation(const DatasetEpisodeSource& source, int p
   return split;
 }
 
+Expected<EpisodeSplit> SplitHeldOutTasks(const DatasetEpisodeSource& source, const std::vector<std::string>& tasks,
+                                         const std::vector<std::string>& excluded_tasks) {
+  const std::set<std::string> excluded(excluded_tasks.begin(), excluded_tasks.end());
+  const std::set<std::string> held(tasks.begin(), tasks.end());
+  for (const std::string& task : tasks) {
+    if (excluded.count(task)) {
+      return InvalidArgumentError("validation task '" + task + "' is evaluated zero-shot; hold out a few-shot task instead");
+    }
+  }
+  std::vector<size_t> train, validation;
+  std::set<std::string> seen;
+  for (size_t i = 0; i < source.size(); ++i) {
+    DEMOGEN_ASSIGN_OR_RETURN(EpisodeInfo info, source.Info(i));
+    if (!held.count(info.task.name)) {
+      train.push_back(i);
+    } else if (info.provenance == "expert") {
+      validation.push_back(i);
+      seen.insert(info.task.name);
+    }
+  }
+  EpisodeSplit split;
+  for (const std::string& task : tasks) {
+    if (!seen.count(task)) {
+      return InvalidArgumentError("validation task '" + task + "' has no expert episode in the datasets; hold out a task "
+                                  "they hold expert demonstrations of");
+    }
+    if (std::find(split.validation_tasks.begin(), split.validation_tasks.end(), task) == split.validation_tasks.end()) {
+      split.validation_tasks.push_back(task);
+    }
+  }
+  if (train.empty()) return InvalidArgumentError("holding out every task leaves no episode to train on");
+  split.train = source.Subset(train);
+  split.validation = source.Subset(validation);
+  return split;
+}
+
 }  // namespace demogen::core::data

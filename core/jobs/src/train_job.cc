@@ -63,6 +63,11 @@ default = 2
 min = 0
 max = 100000
 
+[validation_tasks]
+type = "string[]"
+doc = "few-shot tasks or sets held out whole: nothing of theirs trains, their expert episodes are the validation set (in place of validation_episodes per task); a measure of how the learner does on tasks it never saw"
+default = []
+
 [camera]
 type = "string"
 doc = "camera whose frames (obs/<camera>_image) a learner reading video is given (a dynamics labeler always reads them)"
@@ -182,6 +187,7 @@ Status RunTrainJob(JobContext& context) {
   DEMOGEN_ASSIGN_OR_RETURN(auto task_filter, TaskNames(suite, *section.GetStringArray("tasks"), true));
   DEMOGEN_ASSIGN_OR_RETURN(auto zero_shot, TaskNames(suite, *section.GetStringArray("zero_shot_tasks"), false));
   const int validation_episodes = static_cast<int>(*section.GetInt("validation_episodes"));
+  DEMOGEN_ASSIGN_OR_RETURN(auto held_out, TaskNames(suite, *section.GetStringArray("validation_tasks"), false));
   const std::string camera = *section.GetString("camera");
   const double time_limit_s = *section.GetDouble("time_limit_s");
   DEMOGEN_RETURN_IF_ERROR(CheckOneLearner(context.config()));
@@ -215,13 +221,16 @@ Status RunTrainJob(JobContext& context) {
     }
   }
 
-  // validation: held-out expert episodes of the training (few-shot) tasks only
-  DEMOGEN_ASSIGN_OR_RETURN(data::EpisodeSplit split, data::SplitValidation(source, validation_episodes, zero_shot));
+  // validation: held-out expert episodes of the training (few-shot) tasks only, or whole few-shot tasks held out
+  auto split_or = held_out.empty() ? data::SplitValidation(source, validation_episodes, zero_shot)
+                                   : data::SplitHeldOutTasks(source, held_out, zero_shot);
+  if (!split_or.ok()) return split_or.status().WithPrefix(held_out.empty() ? "train.validation_episodes" : "train.validation_tasks");
+  data::EpisodeSplit split = std::move(*split_or);
   DEMOGEN_ASSIGN_OR_RETURN(auto train_counts, CountByTask(split.train));
   DEMOGEN_ASSIGN_OR_RETURN(auto valid_counts, CountByTask(split.validation));
   for (const auto& [task, c] : valid_counts) {
-    if (!train_counts.count(task) || zero_shot_set.count(task)) {
-      return InternalError("validation task '" + task + "' is not a few-shot training task");
+    if (zero_shot_set.count(task) || (held_out.empty() != (train_counts.count(task) != 0))) {
+      return InternalError("validation task '" + task + "' is not a few-shot task split as train.validation_tasks says");
     }
   }
   if (split.train.size() == 0) return InvalidArgumentError("train: no training episodes are left after the split");
@@ -235,7 +244,8 @@ Status RunTrainJob(JobContext& context) {
   HostLog().Info("train: " + plugin.name + " on " + std::to_string(split.train.size()) + " episodes (" +
                  std::to_string(train_samples) + " samples) of " + std::to_string(train_counts.size()) +
                  " tasks; validation " + std::to_string(split.validation.size()) + " episodes of " +
-                 std::to_string(split.validation_tasks.size()) + " tasks");
+                 std::to_string(split.validation_tasks.size()) + " tasks" +
+                 (held_out.empty() ? "" : " held out whole (train.validation_tasks)"));
 
   // train, then save whatever state the learner kept (also after a stop)
   TrainingMonitorOptions monitor_options;
@@ -257,6 +267,12 @@ Status RunTrainJob(JobContext& context) {
     tasks[task] = {{"train_episodes", c.episodes}, {"train_samples", c.samples}, {"validation_episodes", v.episodes},
                    {"provenance", provenance}};
   }
+  for (const auto& [task, v] : valid_counts) {  // tasks held out whole
+    if (!train_counts.count(task)) {
+      tasks[task] = {{"train_episodes", 0}, {"train_samples", 0}, {"validation_episodes", v.episodes},
+                     {"provenance", ordered_json::object()}};
+    }
+  }
   ordered_json final_metrics = ordered_json::object();
   for (const auto& [name, value] : monitor.last_metrics()) {
     final_metrics[name] = std::isfinite(value) ? ordered_json(value) : ordered_json();
@@ -275,6 +291,8 @@ Status RunTrainJob(JobContext& context) {
       {"samples", {{"train", train_samples}, {"validation", valid_samples}}},
       {"tasks", tasks},
       {"validation_tasks", split.validation_tasks},
+      {"validation", held_out.empty() ? "the last train.validation_episodes expert episodes of every training task"
+                                      : "every expert episode of train.validation_tasks, held out whole"},
       {"zero_shot_tasks", zero_shot},
       {"stopped", !stop_reason.empty()},
       {"stop_reason", stop_reason},
@@ -311,6 +329,7 @@ Job TrainJob() {
       {"tasks", "train.tasks", "train on these tasks or sets only (fold1, door-group, ...)", true},
       {"zero-shot-tasks", "train.zero_shot_tasks", "tasks or sets evaluated zero-shot: their expert demos are refused", true},
       {"validation-episodes", "train.validation_episodes", "expert episodes per task held out for validation", false},
+      {"validation-tasks", "train.validation_tasks", "few-shot tasks held out whole for validation", true},
       {"time-limit", "train.time_limit_s", "stop training after this many seconds", false},
   };
   return job;

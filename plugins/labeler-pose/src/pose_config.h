@@ -38,6 +38,7 @@ struct PoseConfig {
   std::string response_target = "mocap";
   double mocap_offset_cm = 3.0;
   bool lead_on_seen = false;
+  bool response_play = true;
   double lateral_noise_cm = 0.3;
   double depth_noise_cm = 1.5;
   double depth_drift_cm = 0.0;
@@ -116,6 +117,10 @@ struct PoseConfig {
              "with response_target = \"mocap\": train toward the true mocap's lead on the track as the model reads it "
              "(noised and smoothed) instead of on the true hand, so that the lead labelling adds to the tracked hand "
              "takes the reading's error back out rather than passing it into the actions");
+    a->Visit(DEMOGEN_NVP(response_play),
+             "train the trajectory -> action model on robot-play episodes (provenance \"play\") too; false = on the "
+             "demonstrations only, play then teaching the detector alone (play's random actions are not the "
+             "purposeful motions a video shows)");
     a->Visit(DEMOGEN_NVP(lateral_noise_cm),
              "training augmentation of the trajectory -> action model: noise across the view (cm) added to the true "
              "hand positions, as the detector's image error is",

@@ -318,10 +318,11 @@ class PoseLabelerBase : public DynamicsLabeler {
   }
 
   // reads the states, actions and camera of every episode of `source` (no frames)
-  Status ReadTracks(const EpisodeSource& source, bool need_camera, std::vector<HandTrack>* tracks,
+  Status ReadTracks(const EpisodeSource& source, bool need_camera, bool with_play, std::vector<HandTrack>* tracks,
                     std::vector<std::vector<Action>>* actions, std::vector<std::optional<Camera>>* cameras) const {
     for (size_t i = 0; i < source.size(); ++i) {
       DEMOGEN_ASSIGN_OR_RETURN(EpisodeInfo info, source.Info(i));
+      if (!with_play && info.provenance == "play") continue;
       if (!info.has_actions || !info.has_states) {
         return InvalidArgumentError(plugin_ + ": " + Describe(info, i) +
                                     " has no actions or no states; the labeler learns from expert episodes with both");
@@ -360,8 +361,15 @@ class PoseLabelerBase : public DynamicsLabeler {
     std::vector<HandTrack> tracks, val_tracks;
     std::vector<std::vector<Action>> actions, val_actions;
     std::vector<std::optional<Camera>> cameras, val_cameras;
-    DEMOGEN_RETURN_IF_ERROR(ReadTracks(episodes, noisy, &tracks, &actions, &cameras));
-    if (validation != nullptr) DEMOGEN_RETURN_IF_ERROR(ReadTracks(*validation, noisy, &val_tracks, &val_actions, &val_cameras));
+    DEMOGEN_RETURN_IF_ERROR(ReadTracks(episodes, noisy, config_.response_play, &tracks, &actions, &cameras));
+    if (tracks.empty()) {
+      return InvalidArgumentError(plugin_ + ": every training episode is robot play and response_play = false leaves "
+                                  "the trajectory -> action model nothing to learn from; add demonstrations or set "
+                                  "response_play = true");
+    }
+    if (validation != nullptr) {
+      DEMOGEN_RETURN_IF_ERROR(ReadTracks(*validation, noisy, /*with_play=*/true, &val_tracks, &val_actions, &val_cameras));
+    }
     std::mt19937_64 rng(static_cast<uint64_t>(config_.seed));
     torch::manual_seed(config_.seed);
     const int64_t width = ResponseFeatureCount(ConfigShape());

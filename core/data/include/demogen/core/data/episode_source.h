@@ -95,4 +95,11 @@ struct EpisodeSplit {
 Expected<EpisodeSplit> SplitValidation(const DatasetEpisodeSource& source, int per_task,
                                        const std::vector<std::string>& excluded_tasks = {});
 
+/// Holds out whole tasks: no episode of `tasks` trains (expert, play or generated), and their
+/// expert episodes are the validation set, a measure of how the learner does on scenes and
+/// motions it never saw. Refused when a listed task has no expert episode in `source`, is one of
+/// `excluded_tasks` (evaluated zero-shot) or when nothing is left to train on.
+Expected<EpisodeSplit> SplitHeldOutTasks(const DatasetEpisodeSource& source, const std::vector<std::string>& tasks,
+                                         const std::vector<std::string>& excluded_tasks = {});
+
 }  // namespace demogen::core::data
