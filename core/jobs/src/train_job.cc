@@ -229,7 +229,9 @@ Status RunTrainJob(JobContext& context) {
   DEMOGEN_ASSIGN_OR_RETURN(auto train_counts, CountByTask(split.train));
   DEMOGEN_ASSIGN_OR_RETURN(auto valid_counts, CountByTask(split.validation));
   for (const auto& [task, c] : valid_counts) {
-    if (zero_shot_set.count(task) || (held_out.empty() != (train_counts.count(task) != 0))) {
+    const bool trained = train_counts.count(task) != 0;
+    const bool held_whole = !held_out.empty();  // a task held out whole never trains; one split per task always does
+    if (zero_shot_set.count(task) || trained == held_whole) {
       return InternalError("validation task '" + task + "' is not a few-shot task split as train.validation_tasks says");
     }
   }
