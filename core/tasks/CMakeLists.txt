@@ -9,7 +9,8 @@ add_library(demogen_tasks SHARED
   src/knowledge.cc
   src/plan_derivation.cc
   src/recording_simulator.cc
-  src/demo_judge.cc)
+  src/demo_judge.cc
+  src/play_scene.cc)
 add_library(demogen::tasks ALIAS demogen_tasks)
 set_target_properties(demogen_tasks PROPERTIES
   OUTPUT_NAME demogen_tasks

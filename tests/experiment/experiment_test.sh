@@ -161,6 +161,24 @@ with h5py.File(play["dir"] + "/datasets/drawer-open.hdf5", "r") as f:
 print("labeler play re-runs only the labeler and what is downstream of it OK")
 PY
 
+# 3b'. robot play in scenes assembled from the asset library: one more collect stage (task
+# "play-scene", no task file read), whose episodes the labeler trains on beside the experts
+run "$work/ps" --set experiment.labeler_play_scenes=1
+"$python" - "$work/ps/stages.json" <<'PY'
+import json, sys
+stages = json.load(open(sys.argv[1]))
+assert len(stages) == 12, [(s["label"], s["cached"]) for s in stages]
+(scenes,) = [s for s in stages if "scenes assembled from the asset library" in s["label"]]
+(labeler,) = [s for s in stages if s["job"] == "train" and "labeler" in s["label"]]
+assert scenes["dir"] + "/datasets" in open(labeler["dir"] + "/stage.toml").read()
+summary = json.load(open(labeler["dir"] + "/train.json"))
+assert summary["tasks"]["play-scene"]["train_episodes"] == 1, summary["tasks"]
+assert summary["tasks"]["drawer-open"]["train_episodes"] > 0, summary["tasks"]
+collected = json.load(open(scenes["dir"] + "/collect.json"))["tasks"]
+assert list(collected) == ["play-scene"], collected
+print("labeler play in assembled scenes reaches the labeler OK")
+PY
+
 # 3c. the few-shot tasks as generated demos too (few_shot_data = "generated"): the few-shot task
 # is generated and labelled like the zero-shot one, and the policy beside the baseline learns
 # from the labelled demos alone (no expert dataset); the baseline and the zero-shot demos are kept

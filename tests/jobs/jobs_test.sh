@@ -84,6 +84,45 @@ set -e
   && grep -q "expert, play" "$work/dance.log" \
   || { echo "an unknown collect.policy was not refused by name"; cat "$work/dance.log"; exit 1; }
 
+# robot play in scenes assembled from the asset library: one dataset of task "play-scene", every
+# demo play, the scenes listed in collect.json (a fixture and an object of common/, distinct seeds);
+# with the expert as policy it is refused, naming both keys
+"$demogen" collect --simulator "$simulator" --episodes 3 --set 'collect.policy="play"' --set 'collect.scenes="random"' \
+  --set collect.max_steps=60 --width 32 --height 32 --set collect.videos=false --out "$work/scenes" \
+  > "$work/scenes.log" 2>&1 || { cat "$work/scenes.log"; exit 1; }
+[ "$(ls "$work/scenes/datasets")" = "play-scene.hdf5" ] || { ls "$work/scenes/datasets"; exit 1; }
+"$python" - "$work/scenes/datasets/play-scene.hdf5" "$work/scenes/collect.json" <<'PY'
+import json, sys
+import h5py
+with h5py.File(sys.argv[1], "r") as f:
+    env_args = json.loads(f["data"].attrs["env_args"])
+    assert env_args["env_name"] == "play-scene", env_args
+    kwargs = env_args["env_kwargs"]
+    assert kwargs["scenes"] == "random" and kwargs["policy"] == "play" and "camera" in kwargs, kwargs
+    assert "task_file" not in kwargs, kwargs
+    assert sorted(f["data"].keys()) == ["demo_0", "demo_1", "demo_2"], list(f["data"].keys())
+    for name in f["data"]:
+        g = f["data"][name]
+        provenance = g.attrs["provenance"]
+        provenance = provenance.decode() if isinstance(provenance, bytes) else provenance
+        assert provenance == "play", (name, provenance)
+        assert g["actions"].shape == (60, 4), g["actions"].shape
+        assert g["obs/agentview_image"].shape == (60, 32, 32, 3), g["obs/agentview_image"].shape
+scenes = json.load(open(sys.argv[2]))["tasks"]["play-scene"]["scenes"]
+assert len(scenes) == 3 and len({s["seed"] for s in scenes}) == 3, scenes
+for s in scenes:
+    assert s["fixture"].startswith("common/") and s["object"].startswith("common/"), s
+print("play scenes OK")
+PY
+set +e
+"$demogen" collect --simulator "$simulator" --episodes 1 --set 'collect.scenes="random"' \
+  --set collect.images=false --set collect.videos=false --out "$work/scenes-expert" > "$work/scenes-expert.log" 2>&1
+code=$?
+set -e
+[ "$code" -ne 0 ] && grep -q 'collect.scenes = "random" needs collect.policy = "play"' "$work/scenes-expert.log" \
+  || { echo "random scenes with the expert were not refused"; cat "$work/scenes-expert.log"; exit 1; }
+if ls "$work/scenes-expert/datasets/"*.hdf5 > /dev/null 2>&1; then echo "a refused collect left a dataset"; exit 1; fi
+
 # a run that fails part-way leaves no dataset that looks complete
 set +e
 "$demogen" collect --simulator "$simulator" --tasks reach,no-such-task --episodes 1 --out "$work/bad" > "$work/bad.log" 2>&1

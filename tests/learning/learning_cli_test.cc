@@ -180,6 +180,22 @@ TEST_F(LearningCliTest, TrainValidatesOnWholeTasksItNeverTrainsOn) {
   EXPECT_FALSE(fs::exists(Dir("held-out-absent") / "checkpoint"));
 }
 
+// play in scenes assembled from the asset library belongs to no task: a task filter keeps it
+TEST_F(LearningCliTest, ATaskFilterKeepsPlayInScenesAssembledFromTheAssetLibrary) {
+  Result collect = Cli("collect --episodes 2 --set 'collect.policy=\"play\"' --set 'collect.scenes=\"random\"' "
+                       "--set collect.max_steps=30 --set collect.images=false --set collect.videos=false --out " +
+                       Dir("scenes").string());
+  ASSERT_EQ(collect.code, 0) << collect.output;
+  const fs::path out = Dir("scenes-train");
+  Result r = Cli("train " + Fixture() + " --datasets " + Datasets().string() + "," + (Dir("scenes") / "datasets").string() +
+                 " --tasks reach --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  json summary = ReadJson(out / "train.json");
+  EXPECT_EQ(summary["tasks"]["play-scene"]["train_episodes"], 2) << summary.dump();
+  EXPECT_TRUE(summary["tasks"].contains("reach"));
+  EXPECT_FALSE(summary["tasks"].contains("door-open")) << "the filter let door-open through";
+}
+
 TEST_F(LearningCliTest, TrainRefusesExpertDemosOfZeroShotTasks) {
   Result r = Cli("train " + Fixture() + " --datasets " + Datasets().string() + " --zero-shot-tasks door-open --out " +
                  Dir("leak").string());

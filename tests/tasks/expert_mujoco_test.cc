@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <set>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -14,6 +15,7 @@
 #include "demogen/core/tasks/expert.h"
 #include "demogen/core/tasks/knowledge.h"
 #include "demogen/core/tasks/plan_derivation.h"
+#include "demogen/core/tasks/play_scene.h"
 #include "demogen/kinematics.h"
 #include "demogen/plan.h"
 #include "demogen/core/tasks/task_suite.h"
@@ -189,6 +191,70 @@ TEST_F(ExpertMujocoTest, PlayRangesWidelyWithoutJumpsAndRepeatsPerSeed) {
   }
 }
 
+
+// robot play in scenes assembled from the asset library: every pair of a fixture and an object
+// builds on MuJoCo without a warning; most scenes settle (the object rests where it was put)
+// and one that does not (the puck where an open door's leaf stands) is told apart; play moves
+// the hand over a settled scene without a jump and never "succeeds"
+TEST_F(ExpertMujocoTest, PlayScenesOfEveryAssetPairBuildSettleAndPlay) {
+  auto library = AssetLibrary::Load(DEMOGEN_SOURCE_DIR "/configs/tasks");
+  ASSERT_TRUE(library.ok()) << library.status().ToString();
+  std::set<std::vector<std::string>> seen;
+  int drawn = 0, settled = 0;
+  for (uint64_t seed = 0; seen.size() < library->pairs.size() && seed < 400; ++seed) {
+    auto next = NextSettledPlayScene(*sim_, *library, seed);
+    ASSERT_TRUE(next.ok()) << next.status().ToString();
+    drawn += static_cast<int>(next->seed - seed) + 1;
+    ++settled;
+    seed = next->seed;
+    if (!seen.insert(next->assets).second) continue;
+    const TaskDefinition& scene = next->scene;
+    const std::string what = next->assets[0] + " + " + next->assets[1] + " (seed " + std::to_string(seed) + ")";
+    auto env = TaskEnv::Create(*sim_, scene);
+    ASSERT_TRUE(env.ok()) << what << ": " << env.status().ToString();
+    PlayController::Settings settings;
+    settings.prefix = 0;
+    PlayController play(&scene, settings, seed);
+    auto obs = env->Reset(seed);
+    ASSERT_TRUE(obs.ok()) << what << ": " << obs.status().ToString();
+    Vec3 last{(*obs)[0], (*obs)[1], (*obs)[2]}, lo = last, hi = last;
+    for (int t = 0; t < 300; ++t) {
+      auto action = play.Act(*obs);
+      ASSERT_TRUE(action.ok()) << what << ": " << action.status().ToString();
+      auto step = env->Step(*action);
+      ASSERT_TRUE(step.ok()) << what << ": " << step.status().ToString();
+      EXPECT_FALSE(step->success) << what << ": a play scene has no task to accomplish";
+      obs = std::move(step->observation);
+      const Vec3 hand{(*obs)[0], (*obs)[1], (*obs)[2]};
+      double d = 0;
+      for (size_t i = 0; i < 3; ++i) {
+        d += (hand[i] - last[i]) * (hand[i] - last[i]);
+        lo[i] = std::min(lo[i], hand[i]);
+        hi[i] = std::max(hi[i], hand[i]);
+      }
+      EXPECT_LT(std::sqrt(d), 0.03) << what << ": the hand jumped at step " << t;
+      last = hand;
+    }
+    EXPECT_GT(hi[0] - lo[0], 0.10) << what << ": play stayed within " << hi[0] - lo[0] << " m in x";
+  }
+  EXPECT_EQ(seen.size(), library->pairs.size()) << "400 seeds did not draw every pair";
+  EXPECT_GT(settled, drawn / 2) << settled << " of " << drawn << " scenes settled";
+  EXPECT_LT(settled, drawn) << "every scene settled: the check found no overlap";
+
+  // seed 36 puts the puck where an open door's leaf stands: it is thrown, and the check says so
+  std::vector<std::string> assets;
+  auto thrown = AssemblePlayScene(*library, 36, {}, &assets);
+  ASSERT_TRUE(thrown.ok());
+  ASSERT_EQ(assets, (std::vector<std::string>{"common/door.toml", "common/puck.toml"}));
+  auto env = TaskEnv::Create(*sim_, *thrown);
+  ASSERT_TRUE(env.ok());
+  const auto puck = std::find_if(library->objects.begin(), library->objects.end(),
+                                 [](const auto& a) { return a.file == "common/puck.toml"; });
+  ASSERT_NE(puck, library->objects.end());
+  auto settles = PlaySceneSettles(*env, *puck, 36);
+  ASSERT_TRUE(settles.ok()) << settles.status().ToString();
+  EXPECT_FALSE(*settles);
+}
 
 // ---- few-shot plans derived from the experts ----------------------------------------------
 

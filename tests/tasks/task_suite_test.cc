@@ -2,6 +2,7 @@
 // deterministic and in range, sets match the paper's folds, success predicates follow the
 // spec, and bad task files get messages with file:line, the key and a fix.
 #include "demogen/core/tasks/expert.h"
+#include "demogen/core/tasks/play_scene.h"
 #include "demogen/core/tasks/task_suite.h"
 
 #include <algorithm>
@@ -420,6 +421,101 @@ TEST_F(BadTaskFileTest, SyntaxErrorsNameTheLine) {
   Status s = Load("name = \"x\"\ngroup = [1,\n");
   ASSERT_FALSE(s.ok());
   EXPECT_THAT(s.message(), HasSubstr("bad.toml:"));
+}
+
+
+// ---- play scenes assembled from the asset library ----------------------------------------------
+
+TEST(PlaySceneTest, TheLibraryIsTheSharedAssetsSortedIntoFixturesAndObjects) {
+  auto library = AssetLibrary::Load(kTaskDir);
+  ASSERT_TRUE(library.ok()) << library.status().ToString();
+  std::set<std::string> fixtures, objects;
+  for (const auto& a : library->fixtures) fixtures.insert(a.file);
+  for (const auto& a : library->objects) objects.insert(a.file);
+  EXPECT_EQ(objects, (std::set<std::string>{"common/plate.toml", "common/puck.toml"}));
+  for (const char* f : {"common/button_box.toml", "common/cabinet.toml", "common/door.toml", "common/door_lock.toml",
+                        "common/drawer.toml", "common/faucet.toml", "common/window.toml"}) {
+    EXPECT_EQ(fixtures.count(f), 1U) << f << " is not a fixture";
+  }
+  EXPECT_EQ(fixtures.count("common/arena.toml"), 0U);
+
+  auto missing = AssetLibrary::Load("/nonexistent/tasks");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(missing.status().message(), HasSubstr("/nonexistent/tasks/common"));
+}
+
+TEST(PlaySceneTest, ScenesAreDrawnPerSeedFromAssetsAloneWithTheirJointsAnywhereInRange) {
+  auto library = AssetLibrary::Load(kTaskDir);
+  ASSERT_TRUE(library.ok()) << library.status().ToString();
+  auto suite = TaskSuite::Load(kTaskDir);
+  ASSERT_TRUE(suite.ok());
+  std::set<std::string> used;
+  int joints_moved = 0, fixtures_moved = 0;
+  for (uint64_t seed = 0; seed < 60; ++seed) {
+    std::vector<std::string> assets;
+    auto scene = AssemblePlayScene(*library, seed, {}, &assets);
+    ASSERT_TRUE(scene.ok()) << "seed " << seed << ": " << scene.status().ToString();
+    ASSERT_EQ(assets.size(), 2U);
+    used.insert(assets.begin(), assets.end());
+    EXPECT_EQ(scene->info.name, kPlaySceneTask);
+    EXPECT_TRUE(scene->expert.phases.empty()) << "a play scene has no expert";
+    EXPECT_TRUE(scene->plan.steps.empty());
+    // nothing of a task: no placement rule, no goal marker, and a success that never holds
+    EXPECT_TRUE(scene->placements.empty());
+    EXPECT_TRUE(scene->goal_site.empty());
+    TaskState state;
+    state.hand = state.tcp = {0, 0.6, 0.2};
+    auto setup = scene->SampleEpisode(seed);
+    ASSERT_TRUE(setup.ok()) << setup.status().ToString();
+    state.goal = setup->goal;
+    EXPECT_FALSE(*scene->IsSuccess(state));
+    // the same seed gives the same scene; the fixture's joints start inside their ranges
+    auto again = AssemblePlayScene(*library, seed);
+    ASSERT_TRUE(again.ok());
+    ASSERT_EQ(again->scene.bodies.size(), scene->scene.bodies.size());
+    for (size_t b = 0; b < scene->scene.bodies.size(); ++b) {
+      const Body& body = scene->scene.bodies[b];
+      EXPECT_EQ(body.pose.pos, again->scene.bodies[b].pose.pos) << body.name;
+      EXPECT_EQ(body.pose.quat, again->scene.bodies[b].pose.quat) << body.name;
+      for (const Joint& j : body.joints) {
+        if (j.type == JointType::kFree || !j.limited) continue;
+        EXPECT_GE(j.initial, j.lower) << body.name << "." << j.name;
+        EXPECT_LE(j.initial, j.upper) << body.name << "." << j.name;
+      }
+    }
+    // compared with the asset as its own file lays it out
+    auto plain = LoadTaskText("include = [\"common/arena.toml\", \"" + assets[0] +
+                                  "\"]\nname = \"x\"\ngroup = \"x\"\ninstruction = \"x\"\n[goal]\nposition = "
+                                  "\"vec(0, 0, 0)\"\n[observation]\nsite = \"s\"\n[[sites]]\nname = \"s\"\n"
+                                  "[success]\nthreshold = 0.01\n",
+                              kTaskDir + "/x.toml");
+    ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+    for (const Body& body : plain->scene.bodies) {
+      const auto it = std::find_if(scene->scene.bodies.begin(), scene->scene.bodies.end(),
+                                   [&](const Body& b) { return b.name == body.name; });
+      ASSERT_NE(it, scene->scene.bodies.end()) << body.name;
+      if (body.parent.empty() && it->pose.pos != body.pose.pos) ++fixtures_moved;
+      for (size_t j = 0; j < body.joints.size(); ++j) {
+        if (body.joints[j].limited && it->joints[j].initial != body.joints[j].initial) ++joints_moved;
+      }
+    }
+  }
+  // two seeds differ
+  std::vector<std::string> a0, a1;
+  auto s0 = AssemblePlayScene(*library, 0, {}, &a0), s1 = AssemblePlayScene(*library, 1, {}, &a1);
+  ASSERT_TRUE(s0.ok() && s1.ok());
+  bool differ = a0 != a1;
+  for (size_t b = 0; !differ && b < s0->scene.bodies.size(); ++b) {
+    differ = s0->scene.bodies[b].pose.pos != s1->scene.bodies[b].pose.pos;
+  }
+  EXPECT_TRUE(differ) << "seeds 0 and 1 assembled the same scene";
+  // every asset of the library appears in 60 scenes; fixtures move and their joints open
+  EXPECT_EQ(used.size(), library->fixtures.size() + library->objects.size());
+  EXPECT_GT(fixtures_moved, 50);
+  EXPECT_GT(joints_moved, 40);
+  // no scene reads a task file: each is the arena and two assets of common/
+  for (const std::string& task : suite->TaskNames()) EXPECT_EQ(used.count(task + ".toml"), 0U);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "demogen/core/logging.h"
 #include "demogen/core/progress.h"
 #include "demogen/core/tasks/expert.h"
+#include "demogen/core/tasks/play_scene.h"
 #include "demogen/core/tasks/task_env.h"
 #include "demogen/simulator.h"
 #include "camera_settings.h"
@@ -69,6 +70,12 @@ doc = "play: each episode first runs the task's epsilon-greedy expert for a numb
 default = 150
 min = 0
 
+[scenes]
+type = "string"
+doc = "where play happens: \"tasks\" (the scenes of collect.tasks) or \"random\" (robot play only: each episode a scene assembled at random from the asset library, configs/tasks/common: a fixture moved, turned and opened, an object placed; no task file is read; collect.episodes episodes in all, written as task \"play-scene\")"
+default = "tasks"
+choices = ["tasks", "random"]
+
 [play_segment]
 type = "int"
 doc = "play: the most steps of one reach (each draws 10 .. play_segment; the hand moves at most 1 cm per step)"
@@ -123,6 +130,7 @@ struct CollectSettings {
   int noise_hold = 1;
   std::string policy = "expert";  // "expert" or "play": also the demos' provenance
   bool play() const { return policy == "play"; }
+  bool random_scenes = false;  // collect.scenes = "random"
   tasks::PlayController::Settings play_settings;
   int max_steps = 500;
   int steps_after_success = -1;
@@ -153,7 +161,14 @@ Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
     c.play_settings.low[i] = low[i];
     c.play_settings.high[i] = high[i];
   }
-  c.play_settings.prefix = static_cast<int>(*s.GetInt("play_prefix"));
+  c.random_scenes = *s.GetString("scenes") == "random";
+  if (c.random_scenes && !c.play()) {
+    return InvalidArgumentError("collect.scenes = \"random\" needs collect.policy = \"play\": a scene assembled from "
+                                "the asset library has no task, so no expert; set collect.policy = \"play\" or "
+                                "collect.scenes = \"tasks\"");
+  }
+  // a random scene has no expert to run first
+  c.play_settings.prefix = c.random_scenes ? 0 : static_cast<int>(*s.GetInt("play_prefix"));
   c.play_settings.max_segment = static_cast<int>(*s.GetInt("play_segment"));
   c.play_settings.epsilon = c.epsilon;
   c.max_steps = static_cast<int>(*s.GetInt("max_steps"));
@@ -226,45 +241,127 @@ Expected<DemoOutcome> CollectDemo(tasks::TaskEnv& env, const CollectSettings& c,
   return out;
 }
 
+// robomimic filter keys (the last tenth, at least one of two or more, for validation), then the
+// dataset is committed: only a committed file is taken as complete
+Status CommitWithFilterKeys(data::DatasetWriter& writer, const std::vector<std::string>& demo_names) {
+  size_t n_valid = demo_names.size() >= 2 ? std::max<size_t>(1, (demo_names.size() + 5) / 10) : 0;
+  std::vector<std::string> train(demo_names.begin(), demo_names.end() - static_cast<long>(n_valid));
+  std::vector<std::string> valid(demo_names.end() - static_cast<long>(n_valid), demo_names.end());
+  DEMOGEN_RETURN_IF_ERROR(writer.SetFilterKey("train", train));
+  if (!valid.empty()) DEMOGEN_RETURN_IF_ERROR(writer.SetFilterKey("valid", valid));
+  return writer.Commit();
+}
+
+// the dataset of one task (or of the play scenes): env_args with the camera, provenance, rate
+Expected<data::DatasetInfo> MakeDatasetInfo(JobContext& context, const CollectSettings& c, const std::string& backend,
+                                            const std::string& task, int horizon, const nlohmann::json& where,
+                                            double fps) {
+  nlohmann::json kwargs = {{"simulator", backend},
+                           {"horizon", horizon},
+                           {"max_steps", c.max_steps},
+                           {"epsilon", c.epsilon},
+                           {"noise_hold", c.noise_hold},
+                           {"policy", c.policy},
+                           {"camera", nlohmann::json::parse(data::CameraJson(c.camera, c.camera_name))}};
+  kwargs.update(where);
+  DEMOGEN_ASSIGN_OR_RETURN(std::string env_args, data::MakeEnvArgs(task, 2, kwargs.dump()));
+  data::DatasetInfo info;
+  info.env_args = env_args;
+  info.provenance = c.policy;
+  info.fps = fps;
+  info.compression_level = c.compression_level;
+  info.attributes = {{"config_hash", context.config().Hash()}, {"simulator", backend}};
+  return info;
+}
+
+// collect.scenes = "random": robot play, each episode in a scene assembled from the asset
+// library (a scene whose object does not settle where it was put is skipped), into one dataset
+// of task "play-scene"
+Status CollectPlayScenes(JobContext& context, const CollectSettings& c, Simulator& simulator,
+                         const std::string& task_directory, const std::string& backend, const fs::path& datasets,
+                         const fs::path& videos, nlohmann::json* summary) {
+  DEMOGEN_ASSIGN_OR_RETURN(tasks::AssetLibrary library, tasks::AssetLibrary::Load(task_directory));
+  const std::string name = tasks::kPlaySceneTask;
+  HostLog().Info("collect: " + std::to_string(c.episodes) + " play episodes in scenes assembled from " +
+                 std::to_string(library.fixtures.size()) + " fixtures and " + std::to_string(library.objects.size()) +
+                 " objects of " + task_directory + "/common on " + backend + ", " + std::to_string(c.camera.width) +
+                 "x" + std::to_string(c.camera.height) + " frames");
+  const fs::path file = datasets / (name + ".hdf5");
+  std::unique_ptr<data::DatasetWriter> writer;
+  if (c.videos) DEMOGEN_RETURN_IF_ERROR(MakeDirectory(videos / name));
+  Progress progress("collect", c.episodes, "demos");
+  std::vector<std::string> demo_names;
+  nlohmann::json scenes = nlohmann::json::array();
+  uint64_t seed = c.first_seed;
+  int skipped = 0;
+  for (int e = 0; e < c.episodes; ++e) {
+    auto next = tasks::NextSettledPlayScene(simulator, library, seed);
+    if (!next.ok()) return next.status().WithPrefix("collect: play scene " + std::to_string(e));
+    skipped += static_cast<int>(next->seed - seed);
+    seed = next->seed + 1;
+    DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskEnv env, tasks::TaskEnv::Create(simulator, next->scene));
+    if (writer == nullptr) {
+      DEMOGEN_ASSIGN_OR_RETURN(data::DatasetInfo info,
+                               MakeDatasetInfo(context, c, backend, name, next->scene.horizon,
+                                               {{"scenes", "random"}, {"asset_library", task_directory + "/common"}},
+                                               ControlRate(env.scene())));
+      DEMOGEN_ASSIGN_OR_RETURN(data::DatasetWriter w, data::DatasetWriter::Create(file, info));
+      writer = std::make_unique<data::DatasetWriter>(std::move(w));
+    }
+    std::string video = (videos / name / ("demo_" + std::to_string(e) + ".mp4")).string();
+    auto demo = CollectDemo(env, c, next->seed, *writer, video);
+    if (!demo.ok()) return demo.status().WithPrefix("play scene " + std::to_string(next->seed));
+    demo_names.push_back(demo->name);
+    scenes.push_back({{"demo", demo->name}, {"seed", next->seed}, {"fixture", next->assets[0]}, {"object", next->assets[1]}});
+    progress.Tick(1, next->assets[0] + " + " + next->assets[1]);
+  }
+  progress.Finish();
+  if (writer != nullptr) DEMOGEN_RETURN_IF_ERROR(CommitWithFilterKeys(*writer, demo_names));
+  HostLog().Info("collect: " + std::to_string(skipped) + " drawn scenes skipped (an object that did not settle)");
+  (*summary)["tasks"][name] = {{"dataset", file.string()}, {"demos", c.episodes}, {"successes", 0},
+                               {"scenes_skipped", skipped}, {"scenes", scenes}};
+  nlohmann::json metric = {{"event", "collect.task"}, {"task", name}, {"demos", c.episodes}, {"successes", 0},
+                           {"dataset", file.string()}};
+  return context.run_dir().AppendMetric(metric.dump());
+}
+
 }  // namespace
 
 Status RunCollectJob(JobContext& context) {
   DEMOGEN_ASSIGN_OR_RETURN(Config section, context.config().Section("collect"));
   DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskSuite suite, LoadSuite(section));
-  DEMOGEN_ASSIGN_OR_RETURN(auto names, section.GetStringArray("tasks"));
-  DEMOGEN_ASSIGN_OR_RETURN(auto selected, SelectTasks(suite, names));
   DEMOGEN_ASSIGN_OR_RETURN(CollectSettings c, ReadSettings(section, context.config().seed));
+  std::vector<const tasks::TaskDefinition*> selected;
+  if (!c.random_scenes) {
+    DEMOGEN_ASSIGN_OR_RETURN(auto names, section.GetStringArray("tasks"));
+    DEMOGEN_ASSIGN_OR_RETURN(selected, SelectTasks(suite, names));
+  }
   DEMOGEN_ASSIGN_OR_RETURN(auto simulator, context.Create<Simulator>());
   const std::string backend = context.config().plugins.at("simulator").info->name;
   const fs::path datasets = fs::path(context.run_dir().path()) / "datasets";
   const fs::path videos = fs::path(context.run_dir().path()) / "videos";
   DEMOGEN_RETURN_IF_ERROR(MakeDirectory(datasets));
+  nlohmann::json summary = {{"simulator", backend}, {"episodes_per_task", c.episodes}, {"epsilon", c.epsilon},
+                            {"noise_hold", c.noise_hold}, {"policy", c.policy},
+                            {"scenes", c.random_scenes ? "random" : "tasks"},
+                            {"config_hash", context.config().Hash()}, {"tasks", nlohmann::json::object()}};
+  if (c.random_scenes) {
+    DEMOGEN_RETURN_IF_ERROR(CollectPlayScenes(context, c, *simulator, suite.directory(), backend, datasets, videos, &summary));
+    DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("collect.json", summary.dump(2) + "\n"));
+    std::printf("collected %d play episodes in random scenes in %s\n", c.episodes, datasets.string().c_str());
+    return OkStatus();
+  }
 
   HostLog().Info("collect: " + std::to_string(selected.size()) + " tasks x " + std::to_string(c.episodes) +
                  (c.play() ? " play episodes" : " demos") + " on " + backend + ", epsilon " + std::to_string(c.epsilon) +
                  (c.noise_hold > 1 ? " held " + std::to_string(c.noise_hold) + " steps" : "") + ", " +
                  std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height) + " frames");
-  nlohmann::json summary = {{"simulator", backend}, {"episodes_per_task", c.episodes}, {"epsilon", c.epsilon},
-                            {"noise_hold", c.noise_hold}, {"policy", c.policy},
-                            {"config_hash", context.config().Hash()}, {"tasks", nlohmann::json::object()}};
   Progress progress("collect", static_cast<int64_t>(selected.size()) * c.episodes, "demos");
   for (const tasks::TaskDefinition* task : selected) {
     DEMOGEN_ASSIGN_OR_RETURN(tasks::TaskEnv env, tasks::TaskEnv::Create(*simulator, *task));
-    nlohmann::json kwargs = {{"simulator", backend},
-                             {"horizon", task->horizon},
-                             {"max_steps", c.max_steps},
-                             {"epsilon", c.epsilon},
-                             {"noise_hold", c.noise_hold},
-                             {"policy", c.policy},
-                             {"camera", nlohmann::json::parse(data::CameraJson(c.camera, c.camera_name))},
-                             {"task_file", task->source_file}};
-    DEMOGEN_ASSIGN_OR_RETURN(std::string env_args, data::MakeEnvArgs(task->info.name, 2, kwargs.dump()));
-    data::DatasetInfo info;
-    info.env_args = env_args;
-    info.provenance = c.policy;
-    info.fps = ControlRate(env.scene());
-    info.compression_level = c.compression_level;
-    info.attributes = {{"config_hash", context.config().Hash()}, {"simulator", backend}};
+    DEMOGEN_ASSIGN_OR_RETURN(data::DatasetInfo info, MakeDatasetInfo(context, c, backend, task->info.name, task->horizon,
+                                                                     {{"task_file", task->source_file}},
+                                                                     ControlRate(env.scene())));
     const fs::path file = datasets / (task->info.name + ".hdf5");
     DEMOGEN_ASSIGN_OR_RETURN(data::DatasetWriter writer, data::DatasetWriter::Create(file, info));
     if (c.videos) DEMOGEN_RETURN_IF_ERROR(MakeDirectory(videos / task->info.name));
@@ -279,13 +376,7 @@ Status RunCollectJob(JobContext& context) {
       demo_names.push_back(demo->name);
       progress.Tick(1, task->info.name);
     }
-    // robomimic filter keys: the last tenth (at least one of two or more) for validation
-    size_t n_valid = demo_names.size() >= 2 ? std::max<size_t>(1, (demo_names.size() + 5) / 10) : 0;
-    std::vector<std::string> train(demo_names.begin(), demo_names.end() - static_cast<long>(n_valid));
-    std::vector<std::string> valid(demo_names.end() - static_cast<long>(n_valid), demo_names.end());
-    DEMOGEN_RETURN_IF_ERROR(writer.SetFilterKey("train", train));
-    if (!valid.empty()) DEMOGEN_RETURN_IF_ERROR(writer.SetFilterKey("valid", valid));
-    DEMOGEN_RETURN_IF_ERROR(writer.Commit());
+    DEMOGEN_RETURN_IF_ERROR(CommitWithFilterKeys(writer, demo_names));
     summary["tasks"][task->info.name] = {{"dataset", file.string()}, {"demos", c.episodes}, {"successes", successes}};
     nlohmann::json metric = {{"event", "collect.task"}, {"task", task->info.name}, {"demos", c.episodes},
                              {"successes", successes}, {"dataset", file.string()}};

@@ -127,6 +127,12 @@ doc = "task-agnostic robot play for the labeler: episodes per few-shot task of `
 default = 0
 min = 0
 
+[labeler_play_scenes]
+type = "int"
+doc = "task-agnostic robot play for the labeler in scenes assembled at random from the asset library: episodes in all of `demogen collect --set collect.policy=\"play\" --set collect.scenes=\"random\"` (a fixture of configs/tasks/common moved, turned and opened, an object placed; no task file is read), added to the labeler's training data only; 0: none. Independent of labeler_play"
+default = 0
+min = 0
+
 [labeler_time_limit_s]
 type = "float"
 doc = "train.time_limit_s of the labeler's training (0: the labeler's own step budget only)"
@@ -773,6 +779,18 @@ Status RunExperimentJob(JobContext& context) {
       SetPath(&collect_play.doc, "collect.height", height);
       SetPath(&collect_play.doc, "collect.videos", false);
       labeler_data.push_back((stages[add(std::move(collect_play), "collect-play")].dir / "datasets").string());
+    }
+    if (const int64_t play = *section.GetInt("labeler_play_scenes"); play > 0 && generate_demos) {
+      Stage collect_scenes = BaseStage(config, "collect", {"simulator"});
+      collect_scenes.label = tag + " · collect robot play in scenes assembled from the asset library";
+      SetPath(&collect_scenes.doc, "collect.episodes", play);
+      SetPath(&collect_scenes.doc, "collect.policy", std::string("play"));
+      SetPath(&collect_scenes.doc, "collect.scenes", std::string("random"));
+      SetPath(&collect_scenes.doc, "collect.first_seed", int64_t{1000000});
+      SetPath(&collect_scenes.doc, "collect.width", width);
+      SetPath(&collect_scenes.doc, "collect.height", height);
+      SetPath(&collect_scenes.doc, "collect.videos", false);
+      labeler_data.push_back((stages[add(std::move(collect_scenes), "collect-play-scenes")].dir / "datasets").string());
     }
 
     fs::path labeler_checkpoint;  // the baseline alone (generated = false): no labeler, no demos to label

@@ -24,6 +24,7 @@
 
 #include "demogen/core/data/episode_source.h"
 #include "demogen/core/logging.h"
+#include "demogen/core/tasks/play_scene.h"
 #include "demogen/core/training_monitor.h"
 #include "demogen/dynamics_labeler.h"
 #include "demogen/policy_learner.h"
@@ -43,7 +44,7 @@ default = []
 
 [tasks]
 type = "string[]"
-doc = "train on episodes of these tasks or task sets only (fold1, door-group, ...); [\"all\"]: every episode"
+doc = "train on episodes of these tasks or task sets only (fold1, door-group, ...); [\"all\"]: every episode. Robot play in scenes assembled from the asset library (`collect.scenes = \"random\"`, task \"play-scene\") belongs to no task and is kept"
 default = ["all"]
 
 [tasks_dir]
@@ -197,6 +198,8 @@ Status RunTrainJob(JobContext& context) {
   std::vector<fs::path> paths(dataset_names.begin(), dataset_names.end());
   data::EpisodeSourceOptions options;
   options.tasks = task_filter;
+  // play in scenes assembled from the asset library belongs to no task: a task filter keeps it
+  if (!options.tasks.empty()) options.tasks.push_back(tasks::kPlaySceneTask);
   options.camera = camera;
   auto opened = data::DatasetEpisodeSource::Open(paths, options);
   if (!opened.ok()) return opened.status().WithPrefix("train.datasets");

@@ -1,0 +1,225 @@
+// Scenes assembled at random from the asset library, for task-agnostic robot play.
+#include "demogen/core/tasks/play_scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <set>
+
+#include "demogen/core/tasks/task_env.h"
+#include "demogen/core/text.h"
+
+namespace demogen::core::tasks {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kArenaFile = "common/arena.toml";
+
+// What a play scene needs to be a TaskDefinition besides its scene: a goal no hand reaches (the
+// success predicate never holds) and an observation point out of view below the floor; no expert
+// (robot play acts). None of it is read from a task.
+std::string SceneText(const std::vector<std::string>& includes) {
+  std::string text = "include = [";
+  for (size_t i = 0; i < includes.size(); ++i) text += (i > 0 ? ", \"" : "\"") + includes[i] + "\"";
+  text += "]\n";
+  text += std::string("name = \"") + kPlaySceneTask + "\"\ngroup = \"play\"\ninstruction = \"play\"\n";
+  text += R"toml(
+[[sites]]
+name = "play_scene_point"
+pos = [0, 0.6, -1.0]
+radius = 0.001
+visible = false
+
+[goal]
+position = "vec(0, 0.6, -10)"
+
+[observation]
+site = "play_scene_point"
+
+[success]
+point = "hand"
+threshold = 0.000001
+)toml";
+  return text;
+}
+
+Expected<TaskDefinition> LoadScene(const std::string& task_directory, const std::vector<std::string>& includes) {
+  return LoadTaskText(SceneText(includes), (fs::path(task_directory) / "play-scene.toml").string());
+}
+
+std::set<std::string> BodyNames(const Scene& scene) {
+  std::set<std::string> names;
+  for (const Body& b : scene.bodies) names.insert(b.name);
+  return names;
+}
+
+Quat YawQuat(double yaw) { return {std::cos(yaw / 2), 0, 0, std::sin(yaw / 2)}; }
+
+Quat Multiply(const Quat& a, const Quat& b) {
+  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1], a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
+}
+
+Body* FindBody(Scene& scene, const std::string& name) {
+  for (Body& b : scene.bodies) {
+    if (b.name == name) return &b;
+  }
+  return nullptr;
+}
+
+// moves an asset's top-level bodies together: by `shift`, turned by `yaw` about the first one
+void MoveRigidly(Scene& scene, const std::vector<std::string>& roots, const Vec3& shift, double yaw) {
+  if (roots.empty()) return;
+  const Body* first = FindBody(scene, roots.front());
+  if (first == nullptr) return;
+  const Vec3 pivot = first->pose.pos;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  for (const std::string& name : roots) {
+    Body* b = FindBody(scene, name);
+    if (b == nullptr) continue;
+    const double rx = b->pose.pos[0] - pivot[0], ry = b->pose.pos[1] - pivot[1];
+    b->pose.pos = {pivot[0] + shift[0] + c * rx - s * ry, pivot[1] + shift[1] + s * rx + c * ry, b->pose.pos[2] + shift[2]};
+    b->pose.quat = Multiply(YawQuat(yaw), b->pose.quat);
+  }
+}
+
+}  // namespace
+
+Expected<AssetLibrary> AssetLibrary::Load(const std::string& task_directory) {
+  AssetLibrary library;
+  library.task_directory = fs::absolute(task_directory).lexically_normal().string();
+  library.arena = kArenaFile;
+  const fs::path common = fs::path(library.task_directory) / "common";
+  std::error_code ec;
+  if (!fs::is_directory(common, ec)) {
+    return NotFoundError("asset library '" + common.string() +
+                         "' does not exist; play scenes are assembled from the shared asset files of a task directory "
+                         "(configs/tasks/common)");
+  }
+  if (!fs::is_regular_file(fs::path(library.task_directory) / kArenaFile, ec)) {
+    return NotFoundError("asset library '" + common.string() + "' has no arena.toml, the table every scene stands on");
+  }
+  auto arena = LoadScene(library.task_directory, {library.arena});
+  if (!arena.ok()) return arena.status().WithPrefix("asset library: the arena");
+  const std::set<std::string> arena_bodies = BodyNames(arena->scene);
+
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(common)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".toml" && entry.path().filename() != "arena.toml") {
+      files.push_back("common/" + entry.path().filename().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  for (const std::string& file : files) {
+    auto scene = LoadScene(library.task_directory, {library.arena, file});
+    if (!scene.ok()) return InvalidArgumentError("asset library: " + file + " does not load: " + scene.status().message());
+    Asset asset;
+    asset.file = file;
+    for (const Body& b : scene->scene.bodies) {
+      if (arena_bodies.count(b.name) > 0) continue;
+      asset.bodies.push_back(b.name);
+      if (!b.parent.empty()) continue;
+      asset.root_bodies.push_back(b.name);
+      asset.object = asset.object || !b.joints.empty();
+    }
+    if (asset.root_bodies.empty()) continue;  // adds nothing to the arena
+    (asset.object ? library.objects : library.fixtures).push_back(std::move(asset));
+  }
+  for (size_t f = 0; f < library.fixtures.size(); ++f) {
+    for (size_t o = 0; o < library.objects.size(); ++o) {
+      if (LoadScene(library.task_directory, {library.arena, library.fixtures[f].file, library.objects[o].file}).ok()) {
+        library.pairs.emplace_back(f, o);
+      }
+    }
+  }
+  if (library.pairs.empty()) {
+    return InvalidArgumentError("asset library '" + common.string() + "' holds " + std::to_string(library.fixtures.size()) +
+                                " fixtures and " + std::to_string(library.objects.size()) +
+                                " objects, and no fixture and object that load together; a play scene needs one of each");
+  }
+  return library;
+}
+
+Expected<TaskDefinition> AssemblePlayScene(const AssetLibrary& library, uint64_t seed, const PlaySceneSettings& settings,
+                                           std::vector<std::string>* assets) {
+  if (library.pairs.empty()) {
+    return FailedPreconditionError("play scene: the asset library is empty; load it with AssetLibrary::Load");
+  }
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  auto uniform = [&rng] { return UniformUnit(rng()); };
+  const size_t n = library.pairs.size();
+  const auto [f, o] = library.pairs[std::min(n - 1, static_cast<size_t>(uniform() * static_cast<double>(n)))];
+  const AssetLibrary::Asset& fixture = library.fixtures[f];
+  const AssetLibrary::Asset& object = library.objects[o];
+  DEMOGEN_ASSIGN_OR_RETURN(TaskDefinition scene,
+                           LoadScene(library.task_directory, {library.arena, fixture.file, object.file}));
+
+  const Vec3 fixture_shift{settings.fixture_shift_x * (2 * uniform() - 1), settings.fixture_shift_y * uniform(), 0};
+  MoveRigidly(scene.scene, fixture.root_bodies, fixture_shift, settings.fixture_yaw * (2 * uniform() - 1));
+  if (const Body* first = FindBody(scene.scene, object.root_bodies.front()); first != nullptr) {
+    Vec3 shift{0, 0, 0};
+    for (size_t i = 0; i < 2; ++i) {
+      const double at = settings.object_low[i] + (settings.object_high[i] - settings.object_low[i]) * uniform();
+      shift[i] = at - first->pose.pos[i];
+    }
+    MoveRigidly(scene.scene, object.root_bodies, shift, 0);
+  }
+
+  // every limited joint of the fixture starts anywhere in its range (an object's joints place
+  // it: the plate's slides span 60 cm, which would put it anywhere on the table)
+  const std::set<std::string> fixture_bodies(fixture.bodies.begin(), fixture.bodies.end());
+  for (Body& b : scene.scene.bodies) {
+    if (fixture_bodies.count(b.name) == 0) continue;
+    for (Joint& j : b.joints) {
+      if (j.type == JointType::kFree || !j.limited || !(j.lower < j.upper)) continue;
+      j.initial = j.lower + (j.upper - j.lower) * uniform();
+    }
+  }
+  scene.source_file = "play scene " + std::to_string(seed) + " (" + fixture.file + ", " + object.file + ")";
+  if (assets != nullptr) *assets = {fixture.file, object.file};
+  return scene;
+}
+
+Expected<bool> PlaySceneSettles(TaskEnv& env, const AssetLibrary::Asset& object, uint64_t seed, int steps,
+                                double tolerance_m) {
+  DEMOGEN_RETURN_IF_ERROR(env.Reset(seed).status());
+  for (int t = 0; t < steps; ++t) DEMOGEN_RETURN_IF_ERROR(env.Step({0, 0, 0, -1}).status());
+  DEMOGEN_ASSIGN_OR_RETURN(Readout readout, env.simulator().Read());
+  const std::vector<Body>& bodies = env.scene().bodies;
+  if (readout.bodies.size() != bodies.size()) {
+    return InternalError("play scene: the simulator read " + std::to_string(readout.bodies.size()) + " bodies of " +
+                         std::to_string(bodies.size()));
+  }
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    if (std::find(object.root_bodies.begin(), object.root_bodies.end(), bodies[b].name) == object.root_bodies.end()) {
+      continue;
+    }
+    double d = 0;
+    for (size_t i = 0; i < 3; ++i) d += (readout.bodies[b].pos[i] - bodies[b].pose.pos[i]) * (readout.bodies[b].pos[i] - bodies[b].pose.pos[i]);
+    if (std::sqrt(d) > tolerance_m) return false;
+  }
+  return true;
+}
+
+Expected<SettledPlayScene> NextSettledPlayScene(Simulator& sim, const AssetLibrary& library, uint64_t seed,
+                                                const PlaySceneSettings& settings, int max_tries) {
+  for (int tries = 0; tries < max_tries; ++tries, ++seed) {
+    SettledPlayScene out;
+    out.seed = seed;
+    DEMOGEN_ASSIGN_OR_RETURN(out.scene, AssemblePlayScene(library, seed, settings, &out.assets));
+    const auto object = std::find_if(library.objects.begin(), library.objects.end(),
+                                     [&](const AssetLibrary::Asset& a) { return a.file == out.assets[1]; });
+    if (object == library.objects.end()) return InternalError("play scene: object " + out.assets[1] + " not in the library");
+    DEMOGEN_ASSIGN_OR_RETURN(TaskEnv env, TaskEnv::Create(sim, out.scene));
+    DEMOGEN_ASSIGN_OR_RETURN(bool settles, PlaySceneSettles(env, *object, seed));
+    if (settles) return out;
+  }
+  return FailedPreconditionError("play scene: " + std::to_string(max_tries) + " scenes in a row from seed " +
+                                std::to_string(seed - static_cast<uint64_t>(max_tries)) +
+                                " did not settle (an object placed where a fixture stands); widen "
+                                "PlaySceneSettings' object box away from the fixtures");
+}
+
+}  // namespace demogen::core::tasks
