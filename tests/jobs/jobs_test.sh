@@ -85,7 +85,7 @@ set -e
   || { echo "an unknown collect.policy was not refused by name"; cat "$work/dance.log"; exit 1; }
 
 # robot play in scenes assembled from the asset library: one dataset of task "play-scene", every
-# demo play, the scenes listed in collect.json (a fixture and an object of common/, distinct seeds);
+# demo play, the scenes listed in collect.json (a fixture and an object of common/, seeds in order);
 # with the expert as policy it is refused, naming both keys
 "$demogen" collect --simulator "$simulator" --episodes 3 --set 'collect.policy="play"' --set 'collect.scenes="random"' \
   --set collect.max_steps=60 --width 32 --height 32 --set collect.videos=false --out "$work/scenes" \
@@ -109,7 +109,8 @@ with h5py.File(sys.argv[1], "r") as f:
         assert g["actions"].shape == (60, 4), g["actions"].shape
         assert g["obs/agentview_image"].shape == (60, 32, 32, 3), g["obs/agentview_image"].shape
 scenes = json.load(open(sys.argv[2]))["tasks"]["play-scene"]["scenes"]
-assert len(scenes) == 3 and len({s["seed"] for s in scenes}) == 3, scenes
+assert [s["demo"] for s in scenes] == ["demo_0", "demo_1", "demo_2"], scenes
+assert scenes[0]["seed"] >= 0 and scenes[0]["seed"] < scenes[1]["seed"] < scenes[2]["seed"], scenes
 for s in scenes:
     assert s["fixture"].startswith("common/") and s["object"].startswith("common/"), s
 print("play scenes OK")

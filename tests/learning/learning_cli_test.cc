@@ -180,8 +180,9 @@ TEST_F(LearningCliTest, TrainValidatesOnWholeTasksItNeverTrainsOn) {
   EXPECT_FALSE(fs::exists(Dir("held-out-absent") / "checkpoint"));
 }
 
-// play in scenes assembled from the asset library belongs to no task: a task filter keeps it
-TEST_F(LearningCliTest, ATaskFilterKeepsPlayInScenesAssembledFromTheAssetLibrary) {
+// play in scenes assembled from the asset library belongs to no task: a policy's task filter
+// leaves it out (a labeler's keeps it: the experiment test)
+TEST_F(LearningCliTest, APolicysTaskFilterLeavesOutPlayInScenesAssembledFromTheAssetLibrary) {
   Result collect = Cli("collect --episodes 2 --set 'collect.policy=\"play\"' --set 'collect.scenes=\"random\"' "
                        "--set collect.max_steps=30 --set collect.images=false --set collect.videos=false --out " +
                        Dir("scenes").string());
@@ -191,9 +192,14 @@ TEST_F(LearningCliTest, ATaskFilterKeepsPlayInScenesAssembledFromTheAssetLibrary
                  " --tasks reach --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   json summary = ReadJson(out / "train.json");
-  EXPECT_EQ(summary["tasks"]["play-scene"]["train_episodes"], 2) << summary.dump();
-  EXPECT_TRUE(summary["tasks"].contains("reach"));
+  EXPECT_FALSE(summary["tasks"].contains("play-scene")) << summary.dump();
+  EXPECT_GT(summary["tasks"]["reach"]["train_episodes"].get<int>(), 0) << summary.dump();
   EXPECT_FALSE(summary["tasks"].contains("door-open")) << "the filter let door-open through";
+  // without a filter the play is data like any other
+  Result all = Cli("train " + Fixture() + " --datasets " + (Dir("scenes") / "datasets").string() + " --out " +
+                   Dir("scenes-all").string());
+  ASSERT_EQ(all.code, 0) << all.output;
+  EXPECT_EQ(ReadJson(Dir("scenes-all") / "train.json")["tasks"]["play-scene"]["train_episodes"], 2);
 }
 
 TEST_F(LearningCliTest, TrainRefusesExpertDemosOfZeroShotTasks) {

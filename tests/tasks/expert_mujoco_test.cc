@@ -250,10 +250,75 @@ TEST_F(ExpertMujocoTest, PlayScenesOfEveryAssetPairBuildSettleAndPlay) {
   ASSERT_TRUE(env.ok());
   const auto puck = std::find_if(library->objects.begin(), library->objects.end(),
                                  [](const auto& a) { return a.file == "common/puck.toml"; });
+  const auto door = std::find_if(library->fixtures.begin(), library->fixtures.end(),
+                                 [](const auto& a) { return a.file == "common/door.toml"; });
   ASSERT_NE(puck, library->objects.end());
-  auto settles = PlaySceneSettles(*env, *puck, 36);
+  ASSERT_NE(door, library->fixtures.end());
+  auto settles = PlaySceneSettles(*env, *door, *puck, 36);
   ASSERT_TRUE(settles.ok()) << settles.status().ToString();
   EXPECT_FALSE(*settles);
+}
+
+// a fixture turned and moved is turned and moved as one rigid thing: every site on its welded
+// parts (the simulator's world positions) is where the turn about its first top-level body and
+// the shift put it, compared with the same scene unturned and unshifted (the jointed parts, in
+// the scene's kinematics: tasks_suite_test)
+TEST_F(ExpertMujocoTest, APlaySceneTurnsAndMovesItsFixtureRigidly) {
+  auto library = AssetLibrary::Load(DEMOGEN_SOURCE_DIR "/configs/tasks");
+  ASSERT_TRUE(library.ok()) << library.status().ToString();
+  PlaySceneSettings still;
+  still.fixture_shift_x = still.fixture_shift_y = still.fixture_yaw = 0;
+  int checked = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    std::vector<std::string> assets;
+    auto turned = AssemblePlayScene(*library, seed, {}, &assets);
+    auto plain = AssemblePlayScene(*library, seed, still);
+    ASSERT_TRUE(turned.ok() && plain.ok());
+    const auto fixture = std::find_if(library->fixtures.begin(), library->fixtures.end(),
+                                      [&](const auto& a) { return a.file == assets[0]; });
+    ASSERT_NE(fixture, library->fixtures.end());
+    auto read = [&](const TaskDefinition& scene) {
+      auto env = TaskEnv::Create(*sim_, scene);
+      EXPECT_TRUE(env.ok()) << env.status().ToString();
+      EXPECT_TRUE(env->Reset(seed).ok());
+      return *sim_->Read();
+    };
+    const Readout a = read(*turned), b = read(*plain);
+    // the pivot (the first top-level body) and the turn, from the scenes themselves
+    const auto index = [&](const TaskDefinition& scene, const std::string& name) {
+      for (size_t i = 0; i < scene.scene.bodies.size(); ++i) {
+        if (scene.scene.bodies[i].name == name) return i;
+      }
+      return scene.scene.bodies.size();
+    };
+    const size_t root = index(*turned, fixture->root_bodies.front());
+    ASSERT_LT(root, turned->scene.bodies.size());
+    const Vec3 pivot_a = a.bodies[root].pos, pivot_b = b.bodies[root].pos;
+    const Quat turn = Multiply(a.bodies[root].quat, Conjugate(b.bodies[root].quat));
+    EXPECT_NEAR(turn[1], 0, 1e-6) << "the turn is about z only";
+    EXPECT_NEAR(turn[2], 0, 1e-6);
+    // a body welded to the table through its whole chain cannot have moved while the hand settled
+    auto welded = [&](std::string body) {
+      while (!body.empty()) {
+        const size_t i = index(*turned, body);
+        if (i >= turned->scene.bodies.size() || !turned->scene.bodies[i].joints.empty()) return false;
+        body = turned->scene.bodies[i].parent;
+      }
+      return true;
+    };
+    for (size_t i = 0; i < turned->scene.sites.size(); ++i) {
+      const Site& site = turned->scene.sites[i];
+      if (std::find(fixture->bodies.begin(), fixture->bodies.end(), site.body) == fixture->bodies.end()) continue;
+      if (!welded(site.body)) continue;
+      const Vec3 rel{b.sites[i][0] - pivot_b[0], b.sites[i][1] - pivot_b[1], b.sites[i][2] - pivot_b[2]};
+      const Vec3 r = Rotate(turn, rel);
+      for (size_t k = 0; k < 3; ++k) {
+        EXPECT_NEAR(a.sites[i][k], pivot_a[k] + r[k], 1e-3) << assets[0] << " site " << site.name << " axis " << k;
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 5) << "too few fixture sites compared";
 }
 
 // ---- few-shot plans derived from the experts ----------------------------------------------

@@ -3,6 +3,7 @@
 // spec, and bad task files get messages with file:line, the key and a fix.
 #include "demogen/core/tasks/expert.h"
 #include "demogen/core/tasks/play_scene.h"
+#include "demogen/kinematics.h"
 #include "demogen/core/tasks/task_suite.h"
 
 #include <algorithm>
@@ -478,12 +479,30 @@ TEST(PlaySceneTest, ScenesAreDrawnPerSeedFromAssetsAloneWithTheirJointsAnywhereI
       const Body& body = scene->scene.bodies[b];
       EXPECT_EQ(body.pose.pos, again->scene.bodies[b].pose.pos) << body.name;
       EXPECT_EQ(body.pose.quat, again->scene.bodies[b].pose.quat) << body.name;
+      ASSERT_EQ(body.joints.size(), again->scene.bodies[b].joints.size());
+      for (size_t j = 0; j < body.joints.size(); ++j) {
+        EXPECT_EQ(body.joints[j].initial, again->scene.bodies[b].joints[j].initial) << body.name << "." << body.joints[j].name;
+      }
       for (const Joint& j : body.joints) {
         if (j.type == JointType::kFree || !j.limited) continue;
         EXPECT_GE(j.initial, j.lower) << body.name << "." << j.name;
         EXPECT_LE(j.initial, j.upper) << body.name << "." << j.name;
       }
     }
+    // no marker floats where a file put it: the world sites (a task's goal markers) are hidden
+    for (const Site& site : scene->scene.sites) {
+      if (site.body.empty()) {
+        EXPECT_FALSE(site.visible) << "seed " << seed << ": world site " << site.name;
+      }
+    }
+    // the fixture's own settings hold: its hand start, not the arena's the object includes again
+    auto own = LoadTaskText("include = [\"common/arena.toml\", \"" + assets[0] +
+                                "\"]\nname = \"x\"\ngroup = \"x\"\ninstruction = \"x\"\n[goal]\nposition = "
+                                "\"vec(0, 0, 0)\"\n[observation]\nsite = \"s\"\n[[sites]]\nname = \"s\"\n"
+                                "[success]\nthreshold = 0.01\n",
+                            kTaskDir + "/x.toml");
+    ASSERT_TRUE(own.ok()) << own.status().ToString();
+    EXPECT_EQ(scene->scene.gripper.init_pos, own->scene.gripper.init_pos) << assets[0];
     // compared with the asset as its own file lays it out
     auto plain = LoadTaskText("include = [\"common/arena.toml\", \"" + assets[0] +
                                   "\"]\nname = \"x\"\ngroup = \"x\"\ninstruction = \"x\"\n[goal]\nposition = "
@@ -513,9 +532,104 @@ TEST(PlaySceneTest, ScenesAreDrawnPerSeedFromAssetsAloneWithTheirJointsAnywhereI
   // every asset of the library appears in 60 scenes; fixtures move and their joints open
   EXPECT_EQ(used.size(), library->fixtures.size() + library->objects.size());
   EXPECT_GT(fixtures_moved, 50);
-  EXPECT_GT(joints_moved, 40);
-  // no scene reads a task file: each is the arena and two assets of common/
-  for (const std::string& task : suite->TaskNames()) EXPECT_EQ(used.count(task + ".toml"), 0U);
+  EXPECT_GT(joints_moved, 30);
+  // no scene reads a task file: each is the arena and two assets of common/, none a task's file
+  std::set<std::string> task_files;
+  for (const std::string& task : suite->TaskNames()) task_files.insert((**suite->Find(task)).source_file);
+  for (const std::string& asset : used) {
+    EXPECT_EQ(asset.rfind("common/", 0), 0U) << asset;
+    EXPECT_EQ(task_files.count(kTaskDir + "/" + asset), 0U) << asset;
+  }
+  // a window sets its own hand start; in its play scenes it holds
+  bool window_seen = false;
+  for (uint64_t seed = 0; seed < 60 && !window_seen; ++seed) {
+    std::vector<std::string> assets;
+    auto scene = AssemblePlayScene(*library, seed, {}, &assets);
+    ASSERT_TRUE(scene.ok());
+    if (assets[0] != "common/window.toml") continue;
+    window_seen = true;
+    EXPECT_NE(scene->scene.gripper.init_pos, (Vec3{0, 0.6, 0.2})) << "the arena's hand start overrode the window's";
+  }
+  EXPECT_TRUE(window_seen);
+}
+
+// a fixture turned and moved is turned and moved rigidly, jointed parts included: in the scene's
+// kinematics (joints at their drawn values) every site of the fixture is where the turn about its
+// first top-level body and the shift put it, against the same scene unturned and unshifted
+TEST(PlaySceneTest, AFixtureIsTurnedAndMovedRigidlyWithItsOpenedParts) {
+  auto library = AssetLibrary::Load(kTaskDir);
+  ASSERT_TRUE(library.ok()) << library.status().ToString();
+  PlaySceneSettings still;
+  still.fixture_shift_x = still.fixture_shift_y = still.fixture_yaw = 0;
+  int checked = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    std::vector<std::string> assets;
+    auto turned = AssemblePlayScene(*library, seed, {}, &assets);
+    auto plain = AssemblePlayScene(*library, seed, still);
+    ASSERT_TRUE(turned.ok() && plain.ok());
+    const auto fixture = std::find_if(library->fixtures.begin(), library->fixtures.end(),
+                                      [&](const auto& a) { return a.file == assets[0]; });
+    ASSERT_NE(fixture, library->fixtures.end());
+    const std::vector<Pose> a = WorldPoses(turned->scene), b = WorldPoses(plain->scene);
+    const int root = FindBody(turned->scene, fixture->root_bodies.front());
+    ASSERT_GE(root, 0);
+    const Quat turn = Multiply(a[root].quat, Conjugate(b[root].quat));
+    EXPECT_NEAR(turn[1], 0, 1e-9) << "the turn is about z only";
+    EXPECT_NEAR(turn[2], 0, 1e-9);
+    for (const Site& site : turned->scene.sites) {
+      if (std::find(fixture->bodies.begin(), fixture->bodies.end(), site.body) == fixture->bodies.end()) continue;
+      const int body = FindBody(turned->scene, site.body);
+      const Vec3 at_a = Transform(a[body], site.pos), at_b = Transform(b[body], site.pos);
+      const Vec3 expected = Add(a[root].pos, Rotate(turn, Sub(at_b, b[root].pos)));
+      for (size_t k = 0; k < 3; ++k) EXPECT_NEAR(at_a[k], expected[k], 1e-9) << assets[0] << " " << site.name;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 40);
+}
+
+// a fixture of two top-level bodies (a library of one's own) moves as one: the second keeps its
+// distance to the first, turned by the same yaw as both bodies' orientations
+TEST(PlaySceneTest, AFixtureOfTwoTopLevelBodiesTurnsAboutTheFirst) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("demogen_play_scene_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "common");
+  fs::copy_file(kTaskDir + "/common/arena.toml", dir / "common/arena.toml", fs::copy_options::overwrite_existing);
+  fs::copy_file(kTaskDir + "/common/puck.toml", dir / "common/puck.toml", fs::copy_options::overwrite_existing);
+  std::ofstream(dir / "common/twin.toml") << R"toml(include = "arena.toml"
+[[bodies]]
+name = "left"
+pos = [-0.1, 0.9, 0.05]
+  [[bodies.geoms]]
+  name = "left_box"
+  type = "box"
+  size = [0.02, 0.02, 0.05]
+[[bodies]]
+name = "right"
+pos = [0.1, 0.9, 0.05]
+  [[bodies.geoms]]
+  name = "right_box"
+  type = "box"
+  size = [0.02, 0.02, 0.05]
+)toml";
+  auto library = AssetLibrary::Load(dir.string());
+  ASSERT_TRUE(library.ok()) << library.status().ToString();
+  ASSERT_EQ(library->fixtures.size(), 1U);
+  EXPECT_EQ(library->fixtures[0].root_bodies, (std::vector<std::string>{"left", "right"}));
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    auto scene = AssemblePlayScene(*library, seed);
+    ASSERT_TRUE(scene.ok()) << scene.status().ToString();
+    const Body& left = scene->scene.bodies[FindBody(scene->scene, "left")];
+    const Body& right = scene->scene.bodies[FindBody(scene->scene, "right")];
+    const double dx = right.pose.pos[0] - left.pose.pos[0], dy = right.pose.pos[1] - left.pose.pos[1];
+    EXPECT_NEAR(std::hypot(dx, dy), 0.2, 1e-12);
+    EXPECT_NEAR(right.pose.pos[2], 0.05, 1e-12);
+    const double yaw = 2 * std::atan2(left.pose.quat[3], left.pose.quat[0]);
+    EXPECT_NEAR(std::atan2(dy, dx), yaw, 1e-9) << "seed " << seed << ": the second body turned the other way";
+    EXPECT_GT(std::abs(yaw), 1e-6) << "seed " << seed << ": not turned";
+    for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(right.pose.quat[k], left.pose.quat[k], 1e-12);
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

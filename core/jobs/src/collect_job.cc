@@ -72,8 +72,7 @@ min = 0
 
 [scenes]
 type = "string"
-doc = "where play happens: \"tasks\" (the scenes of collect.tasks) or \"random\" (robot play only: each episode a scene assembled at random from the asset library, configs/tasks/common: a fixture moved, turned and opened, an object placed; no task file is read; collect.episodes episodes in all, written as task \"play-scene\")"
-default = "tasks"
+doc = "where play happens: \"tasks\" (the scenes of collect.tasks) or \"random\" (robot play only: each episode a scene assembled at random from the asset library, configs/tasks/common: a fixture moved, turned and opened, an object placed; no task file is read; collect.episodes episodes in all, written as task \"play-scene\"). Absent: \"tasks\" (no default is written, so that the stage hashes of configs without it stay those of before)"
 choices = ["tasks", "random"]
 
 [play_segment]
@@ -161,7 +160,7 @@ Expected<CollectSettings> ReadSettings(const Config& s, int64_t engine_seed) {
     c.play_settings.low[i] = low[i];
     c.play_settings.high[i] = high[i];
   }
-  c.random_scenes = *s.GetString("scenes") == "random";
+  c.random_scenes = s.Has("scenes") && *s.GetString("scenes") == "random";
   if (c.random_scenes && !c.play()) {
     return InvalidArgumentError("collect.scenes = \"random\" needs collect.policy = \"play\": a scene assembled from "
                                 "the asset library has no task, so no expert; set collect.policy = \"play\" or "

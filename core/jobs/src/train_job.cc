@@ -44,7 +44,7 @@ default = []
 
 [tasks]
 type = "string[]"
-doc = "train on episodes of these tasks or task sets only (fold1, door-group, ...); [\"all\"]: every episode. Robot play in scenes assembled from the asset library (`collect.scenes = \"random\"`, task \"play-scene\") belongs to no task and is kept"
+doc = "train on episodes of these tasks or task sets only (fold1, door-group, ...); [\"all\"]: every episode. A dynamics labeler also keeps robot play in scenes assembled from the asset library (`collect.scenes = \"random\"`, task \"play-scene\"), which belongs to no task"
 default = ["all"]
 
 [tasks_dir]
@@ -198,8 +198,9 @@ Status RunTrainJob(JobContext& context) {
   std::vector<fs::path> paths(dataset_names.begin(), dataset_names.end());
   data::EpisodeSourceOptions options;
   options.tasks = task_filter;
-  // play in scenes assembled from the asset library belongs to no task: a task filter keeps it
-  if (!options.tasks.empty()) options.tasks.push_back(tasks::kPlaySceneTask);
+  // play in scenes assembled from the asset library belongs to no task: a labeler's task filter
+  // keeps it (a policy's does not: its instruction "play" is no task to learn)
+  if (labeler && !options.tasks.empty()) options.tasks.push_back(tasks::kPlaySceneTask);
   options.camera = camera;
   auto opened = data::DatasetEpisodeSource::Open(paths, options);
   if (!opened.ok()) return opened.status().WithPrefix("train.datasets");

@@ -9,6 +9,7 @@
 
 #include "demogen/core/tasks/task_env.h"
 #include "demogen/core/text.h"
+#include "demogen/kinematics.h"
 
 namespace demogen::core::tasks {
 namespace fs = std::filesystem;
@@ -55,12 +56,7 @@ std::set<std::string> BodyNames(const Scene& scene) {
   return names;
 }
 
-Quat YawQuat(double yaw) { return {std::cos(yaw / 2), 0, 0, std::sin(yaw / 2)}; }
-
-Quat Multiply(const Quat& a, const Quat& b) {
-  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1], a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
+Quat YawQuat(double yaw) { return AxisAngle({0, 0, 1}, yaw); }
 
 Body* FindBody(Scene& scene, const std::string& name) {
   for (Body& b : scene.bodies) {
@@ -81,7 +77,7 @@ void MoveRigidly(Scene& scene, const std::vector<std::string>& roots, const Vec3
     if (b == nullptr) continue;
     const double rx = b->pose.pos[0] - pivot[0], ry = b->pose.pos[1] - pivot[1];
     b->pose.pos = {pivot[0] + shift[0] + c * rx - s * ry, pivot[1] + shift[1] + s * rx + c * ry, b->pose.pos[2] + shift[2]};
-    b->pose.quat = Multiply(YawQuat(yaw), b->pose.quat);
+    b->pose.quat = demogen::Multiply(YawQuat(yaw), b->pose.quat);
   }
 }
 
@@ -129,7 +125,7 @@ Expected<AssetLibrary> AssetLibrary::Load(const std::string& task_directory) {
   }
   for (size_t f = 0; f < library.fixtures.size(); ++f) {
     for (size_t o = 0; o < library.objects.size(); ++o) {
-      if (LoadScene(library.task_directory, {library.arena, library.fixtures[f].file, library.objects[o].file}).ok()) {
+      if (LoadScene(library.task_directory, {library.arena, library.objects[o].file, library.fixtures[f].file}).ok()) {
         library.pairs.emplace_back(f, o);
       }
     }
@@ -153,8 +149,10 @@ Expected<TaskDefinition> AssemblePlayScene(const AssetLibrary& library, uint64_t
   const auto [f, o] = library.pairs[std::min(n - 1, static_cast<size_t>(uniform() * static_cast<double>(n)))];
   const AssetLibrary::Asset& fixture = library.fixtures[f];
   const AssetLibrary::Asset& object = library.objects[o];
+  // the fixture last: its own settings (a window's or a faucet's hand start) win over the
+  // arena's, which the object's file includes again
   DEMOGEN_ASSIGN_OR_RETURN(TaskDefinition scene,
-                           LoadScene(library.task_directory, {library.arena, fixture.file, object.file}));
+                           LoadScene(library.task_directory, {library.arena, object.file, fixture.file}));
 
   const Vec3 fixture_shift{settings.fixture_shift_x * (2 * uniform() - 1), settings.fixture_shift_y * uniform(), 0};
   MoveRigidly(scene.scene, fixture.root_bodies, fixture_shift, settings.fixture_yaw * (2 * uniform() - 1));
@@ -173,17 +171,23 @@ Expected<TaskDefinition> AssemblePlayScene(const AssetLibrary& library, uint64_t
   for (Body& b : scene.scene.bodies) {
     if (fixture_bodies.count(b.name) == 0) continue;
     for (Joint& j : b.joints) {
-      if (j.type == JointType::kFree || !j.limited || !(j.lower < j.upper)) continue;
+      // a spring-loaded joint (the button) springs back to rest: left where its file puts it
+      if (j.type == JointType::kFree || !j.limited || !(j.lower < j.upper) || j.stiffness > 0) continue;
       j.initial = j.lower + (j.upper - j.lower) * uniform();
     }
+  }
+  // a world site of an asset is a task's goal marker, moved to the goal each episode; a play
+  // scene has no goal, and a marker floating where the file put it is nothing a task shows
+  for (Site& site : scene.scene.sites) {
+    if (site.body.empty()) site.visible = false;
   }
   scene.source_file = "play scene " + std::to_string(seed) + " (" + fixture.file + ", " + object.file + ")";
   if (assets != nullptr) *assets = {fixture.file, object.file};
   return scene;
 }
 
-Expected<bool> PlaySceneSettles(TaskEnv& env, const AssetLibrary::Asset& object, uint64_t seed, int steps,
-                                double tolerance_m) {
+Expected<bool> PlaySceneSettles(TaskEnv& env, const AssetLibrary::Asset& fixture, const AssetLibrary::Asset& object,
+                                uint64_t seed, int steps, double tolerance_m) {
   DEMOGEN_RETURN_IF_ERROR(env.Reset(seed).status());
   for (int t = 0; t < steps; ++t) DEMOGEN_RETURN_IF_ERROR(env.Step({0, 0, 0, -1}).status());
   DEMOGEN_ASSIGN_OR_RETURN(Readout readout, env.simulator().Read());
@@ -192,13 +196,33 @@ Expected<bool> PlaySceneSettles(TaskEnv& env, const AssetLibrary::Asset& object,
     return InternalError("play scene: the simulator read " + std::to_string(readout.bodies.size()) + " bodies of " +
                          std::to_string(bodies.size()));
   }
+  auto distance = [](const Vec3& a, const Vec3& b) {
+    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  };
+  // the hand where it started (not caught in a leaf or a sash)
+  if (distance(readout.hand, env.episode().layout.mocap) > 2 * tolerance_m) return false;
+  auto in = [](const std::vector<std::string>& names, const std::string& name) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  size_t q = 0;  // index into readout.joints: the bodies' joints in scene order, a free joint 7 values
   for (size_t b = 0; b < bodies.size(); ++b) {
-    if (std::find(object.root_bodies.begin(), object.root_bodies.end(), bodies[b].name) == object.root_bodies.end()) {
-      continue;
+    // the object where it was put (not thrown out of an overlap)
+    if (in(object.root_bodies, bodies[b].name) && distance(readout.bodies[b].pos, bodies[b].pose.pos) > tolerance_m) {
+      return false;
     }
-    double d = 0;
-    for (size_t i = 0; i < 3; ++i) d += (readout.bodies[b].pos[i] - bodies[b].pose.pos[i]) * (readout.bodies[b].pos[i] - bodies[b].pose.pos[i]);
-    if (std::sqrt(d) > tolerance_m) return false;
+    for (const Joint& j : bodies[b].joints) {
+      const size_t width = j.type == JointType::kFree ? 7 : 1;
+      if (q + width > readout.joints.size()) {
+        return InternalError("play scene: the simulator read " + std::to_string(readout.joints.size()) +
+                             " joint values, fewer than the scene's joints");
+      }
+      // the fixture's parts as they were opened (not pushed by the object or the hand)
+      if (in(fixture.bodies, bodies[b].name) && width == 1 && j.stiffness == 0 &&
+          std::abs(readout.joints[q] - j.initial) > 5 * tolerance_m) {
+        return false;
+      }
+      q += width;
+    }
   }
   return true;
 }
@@ -209,17 +233,22 @@ Expected<SettledPlayScene> NextSettledPlayScene(Simulator& sim, const AssetLibra
     SettledPlayScene out;
     out.seed = seed;
     DEMOGEN_ASSIGN_OR_RETURN(out.scene, AssemblePlayScene(library, seed, settings, &out.assets));
-    const auto object = std::find_if(library.objects.begin(), library.objects.end(),
-                                     [&](const AssetLibrary::Asset& a) { return a.file == out.assets[1]; });
-    if (object == library.objects.end()) return InternalError("play scene: object " + out.assets[1] + " not in the library");
+    auto find = [&](const std::vector<AssetLibrary::Asset>& assets, const std::string& file) {
+      return std::find_if(assets.begin(), assets.end(), [&](const AssetLibrary::Asset& a) { return a.file == file; });
+    };
+    const auto fixture = find(library.fixtures, out.assets[0]);
+    const auto object = find(library.objects, out.assets[1]);
+    if (fixture == library.fixtures.end() || object == library.objects.end()) {
+      return InternalError("play scene: " + out.assets[0] + " or " + out.assets[1] + " is not in the library");
+    }
     DEMOGEN_ASSIGN_OR_RETURN(TaskEnv env, TaskEnv::Create(sim, out.scene));
-    DEMOGEN_ASSIGN_OR_RETURN(bool settles, PlaySceneSettles(env, *object, seed));
+    DEMOGEN_ASSIGN_OR_RETURN(bool settles, PlaySceneSettles(env, *fixture, *object, seed));
     if (settles) return out;
   }
   return FailedPreconditionError("play scene: " + std::to_string(max_tries) + " scenes in a row from seed " +
                                 std::to_string(seed - static_cast<uint64_t>(max_tries)) +
-                                " did not settle (an object placed where a fixture stands); widen "
-                                "PlaySceneSettings' object box away from the fixtures");
+                                " did not settle (an object or the hand where a fixture stands, a part pushed "
+                                "out of place): the library's fixtures leave no room in front of them");
 }
 
 }  // namespace demogen::core::tasks

@@ -58,10 +58,12 @@ struct PlaySceneSettings {
 
 /// The play scene of `seed`: the arena and a fixture and an object, a pair drawn uniformly from
 /// the library's pairs, the fixture moved and turned, the object placed, and every limited joint of the
-/// fixture (a drawer's slide, a door's hinge, a window's sash) started at a uniform draw within
-/// its range. Its TaskDefinition has no task: name kPlaySceneTask, instruction "play", a goal
-/// no hand reaches (success never holds) and no expert (robot play acts: PlayController with
-/// prefix 0). `assets` receives the files it includes.
+/// fixture (a drawer's slide, a door's hinge, a window's sash; not a spring-loaded button, which
+/// springs back) started at a uniform draw within its range, and the assets' world sites (the
+/// goal markers a task moves to its goal) hidden. The fixture's file is merged last, so its own
+/// settings (a window's hand start) hold. Its TaskDefinition has no task: name kPlaySceneTask,
+/// instruction "play", a goal no hand reaches (success never holds) and no expert (robot play
+/// acts: PlayController with prefix 0). `assets` receives the fixture's and the object's files.
 /// Deterministic per seed and library.
 Expected<TaskDefinition> AssemblePlayScene(const AssetLibrary& library, uint64_t seed,
                                            const PlaySceneSettings& settings = {},
@@ -70,12 +72,14 @@ Expected<TaskDefinition> AssemblePlayScene(const AssetLibrary& library, uint64_t
 class TaskEnv;
 
 /// Whether the play scene `env` was built from settles: after Reset(seed) and `steps` control
-/// steps with the hand held still, each top-level body of `object` (an asset of the library)
-/// rests within `tolerance_m` of where the scene put it. A part placed where a fixture's open
-/// leaf or sash sweeps is thrown out of the overlap; such a scene is drawn again. Leaves the
-/// environment mid-episode (reset it before use).
-Expected<bool> PlaySceneSettles(TaskEnv& env, const AssetLibrary::Asset& object, uint64_t seed, int steps = 40,
-                                double tolerance_m = 0.01);
+/// steps with the hand held still, the hand is within 2 x `tolerance_m` of where it started,
+/// each top-level body of `object` rests within `tolerance_m` of where the scene put it, and
+/// each joint of `fixture` (but a spring-loaded one) within 5 x `tolerance_m` (m or rad) of the
+/// value it was opened to. An object placed where an open door's leaf sweeps is thrown out of
+/// the overlap, a hand started inside a sash is pushed away; such a scene is drawn again. Leaves
+/// the environment mid-episode (reset it before use).
+Expected<bool> PlaySceneSettles(TaskEnv& env, const AssetLibrary::Asset& fixture, const AssetLibrary::Asset& object,
+                                uint64_t seed, int steps = 40, double tolerance_m = 0.01);
 
 /// The first play scene from `seed` on that settles on `sim` (a seed whose scene does not is
 /// skipped): the scene, its assets and the seed it was drawn from. FailedPrecondition when
