@@ -316,7 +316,9 @@ Status CollectPlayScenes(JobContext& context, const CollectSettings& c, Simulato
   }
   progress.Finish();
   if (writer != nullptr) DEMOGEN_RETURN_IF_ERROR(CommitWithFilterKeys(*writer, demo_names));
-  HostLog().Info("collect: " + std::to_string(skipped) + " drawn scenes skipped (an object that did not settle)");
+  HostLog().Info("collect: " + std::to_string(skipped) +
+                 " drawn scenes skipped (they did not settle: an object or the hand where a fixture stands, a part "
+                 "pushed)");
   (*summary)["tasks"][name] = {{"dataset", file.string()}, {"demos", c.episodes}, {"successes", 0},
                                {"scenes_skipped", skipped}, {"scenes", scenes}};
   nlohmann::json metric = {{"event", "collect.task"}, {"task", name}, {"demos", c.episodes}, {"successes", 0},
