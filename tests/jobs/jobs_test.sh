@@ -87,10 +87,12 @@ set -e
 # robot play in scenes assembled from the asset library: one dataset of task "play-scene", every
 # demo play, the scenes listed in collect.json (a fixture and an object of common/, seeds in order);
 # with the expert as policy it is refused, naming both keys
-"$demogen" collect --simulator "$simulator" --episodes 3 --set 'collect.policy="play"' --set 'collect.scenes="random"' \
+"$demogen" collect --simulator "$simulator" --tasks reach --episodes 3 --set 'collect.policy="play"' --set 'collect.scenes="random"' \
   --set collect.max_steps=60 --width 32 --height 32 --set collect.videos=false --out "$work/scenes" \
   > "$work/scenes.log" 2>&1 || { cat "$work/scenes.log"; exit 1; }
 [ "$(ls "$work/scenes/datasets")" = "play-scene.hdf5" ] || { ls "$work/scenes/datasets"; exit 1; }
+grep -q 'collect.tasks (reach) is not read with collect.scenes = "random"' "$work/scenes.log" \
+  || { echo "a task list beside random scenes was not warned about"; cat "$work/scenes.log"; exit 1; }
 "$python" - "$work/scenes/datasets/play-scene.hdf5" "$work/scenes/collect.json" <<'PY'
 import json, sys
 import h5py

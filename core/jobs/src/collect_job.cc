@@ -13,6 +13,7 @@
 #include "demogen/core/data/video_writer.h"
 #include "demogen/core/logging.h"
 #include "demogen/core/progress.h"
+#include "demogen/core/text.h"
 #include "demogen/core/tasks/expert.h"
 #include "demogen/core/tasks/play_scene.h"
 #include "demogen/core/tasks/task_env.h"
@@ -347,6 +348,11 @@ Status RunCollectJob(JobContext& context) {
                             {"scenes", c.random_scenes ? "random" : "tasks"},
                             {"config_hash", context.config().Hash()}, {"tasks", nlohmann::json::object()}};
   if (c.random_scenes) {
+    if (auto names = section.GetStringArray("tasks"); names.ok() && *names != std::vector<std::string>{"all"}) {
+      HostLog().Warn("collect: collect.tasks (" + Join(*names) +
+                     ") is not read with collect.scenes = \"random\": each episode plays in a scene assembled from the "
+                     "asset library");
+    }
     DEMOGEN_RETURN_IF_ERROR(CollectPlayScenes(context, c, *simulator, suite.directory(), backend, datasets, videos, &summary));
     DEMOGEN_RETURN_IF_ERROR(context.run_dir().WriteFile("collect.json", summary.dump(2) + "\n"));
     std::printf("collected %d play episodes in random scenes in %s\n", c.episodes, datasets.string().c_str());
