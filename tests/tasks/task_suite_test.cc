@@ -453,6 +453,7 @@ TEST(PlaySceneTest, ScenesAreDrawnPerSeedFromAssetsAloneWithTheirJointsAnywhereI
   ASSERT_TRUE(suite.ok());
   std::set<std::string> used;
   int joints_moved = 0, fixtures_moved = 0;
+  bool window_seen = false;
   for (uint64_t seed = 0; seed < 60; ++seed) {
     std::vector<std::string> assets;
     auto scene = AssemblePlayScene(*library, seed, {}, &assets);
@@ -495,14 +496,6 @@ TEST(PlaySceneTest, ScenesAreDrawnPerSeedFromAssetsAloneWithTheirJointsAnywhereI
         EXPECT_FALSE(site.visible) << "seed " << seed << ": world site " << site.name;
       }
     }
-    // the fixture's own settings hold: its hand start, not the arena's the object includes again
-    auto own = LoadTaskText("include = [\"common/arena.toml\", \"" + assets[0] +
-                                "\"]\nname = \"x\"\ngroup = \"x\"\ninstruction = \"x\"\n[goal]\nposition = "
-                                "\"vec(0, 0, 0)\"\n[observation]\nsite = \"s\"\n[[sites]]\nname = \"s\"\n"
-                                "[success]\nthreshold = 0.01\n",
-                            kTaskDir + "/x.toml");
-    ASSERT_TRUE(own.ok()) << own.status().ToString();
-    EXPECT_EQ(scene->scene.gripper.init_pos, own->scene.gripper.init_pos) << assets[0];
     // compared with the asset as its own file lays it out
     auto plain = LoadTaskText("include = [\"common/arena.toml\", \"" + assets[0] +
                                   "\"]\nname = \"x\"\ngroup = \"x\"\ninstruction = \"x\"\n[goal]\nposition = "
@@ -510,6 +503,12 @@ TEST(PlaySceneTest, ScenesAreDrawnPerSeedFromAssetsAloneWithTheirJointsAnywhereI
                                   "[success]\nthreshold = 0.01\n",
                               kTaskDir + "/x.toml");
     ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+    // the fixture's own settings hold: its hand start, not the arena's the object includes again
+    EXPECT_EQ(scene->scene.gripper.init_pos, plain->scene.gripper.init_pos) << assets[0];
+    if (assets[0] == "common/window.toml") {
+      window_seen = true;
+      EXPECT_NE(scene->scene.gripper.init_pos, (Vec3{0, 0.6, 0.2})) << "the arena's hand start overrode the window's";
+    }
     for (const Body& body : plain->scene.bodies) {
       const auto it = std::find_if(scene->scene.bodies.begin(), scene->scene.bodies.end(),
                                    [&](const Body& b) { return b.name == body.name; });
@@ -541,15 +540,6 @@ TEST(PlaySceneTest, ScenesAreDrawnPerSeedFromAssetsAloneWithTheirJointsAnywhereI
     EXPECT_EQ(task_files.count(kTaskDir + "/" + asset), 0U) << asset;
   }
   // a window sets its own hand start; in its play scenes it holds
-  bool window_seen = false;
-  for (uint64_t seed = 0; seed < 60 && !window_seen; ++seed) {
-    std::vector<std::string> assets;
-    auto scene = AssemblePlayScene(*library, seed, {}, &assets);
-    ASSERT_TRUE(scene.ok());
-    if (assets[0] != "common/window.toml") continue;
-    window_seen = true;
-    EXPECT_NE(scene->scene.gripper.init_pos, (Vec3{0, 0.6, 0.2})) << "the arena's hand start overrode the window's";
-  }
   EXPECT_TRUE(window_seen);
 }
 

@@ -275,8 +275,7 @@ Expected<data::DatasetInfo> MakeDatasetInfo(JobContext& context, const CollectSe
 }
 
 // collect.scenes = "random": robot play, each episode in a scene assembled from the asset
-// library (a scene whose object does not settle where it was put is skipped), into one dataset
-// of task "play-scene"
+// library (a scene that does not settle is skipped), into one dataset of task "play-scene"
 Status CollectPlayScenes(JobContext& context, const CollectSettings& c, Simulator& simulator,
                          const std::string& task_directory, const std::string& backend, const fs::path& datasets,
                          const fs::path& videos, nlohmann::json* summary) {

@@ -56,28 +56,18 @@ std::set<std::string> BodyNames(const Scene& scene) {
   return names;
 }
 
-Quat YawQuat(double yaw) { return AxisAngle({0, 0, 1}, yaw); }
-
-Body* FindBody(Scene& scene, const std::string& name) {
-  for (Body& b : scene.bodies) {
-    if (b.name == name) return &b;
-  }
-  return nullptr;
-}
-
 // moves an asset's top-level bodies together: by `shift`, turned by `yaw` about the first one
 void MoveRigidly(Scene& scene, const std::vector<std::string>& roots, const Vec3& shift, double yaw) {
-  if (roots.empty()) return;
-  const Body* first = FindBody(scene, roots.front());
-  if (first == nullptr) return;
-  const Vec3 pivot = first->pose.pos;
-  const double c = std::cos(yaw), s = std::sin(yaw);
+  const int first = roots.empty() ? -1 : FindBody(scene, roots.front());
+  if (first < 0) return;
+  const Vec3 pivot = scene.bodies[first].pose.pos;
+  const Quat turn = AxisAngle({0, 0, 1}, yaw);
   for (const std::string& name : roots) {
-    Body* b = FindBody(scene, name);
-    if (b == nullptr) continue;
-    const double rx = b->pose.pos[0] - pivot[0], ry = b->pose.pos[1] - pivot[1];
-    b->pose.pos = {pivot[0] + shift[0] + c * rx - s * ry, pivot[1] + shift[1] + s * rx + c * ry, b->pose.pos[2] + shift[2]};
-    b->pose.quat = demogen::Multiply(YawQuat(yaw), b->pose.quat);
+    const int i = FindBody(scene, name);
+    if (i < 0) continue;
+    Pose& pose = scene.bodies[i].pose;
+    pose.pos = Add(Add(pivot, shift), Rotate(turn, Sub(pose.pos, pivot)));
+    pose.quat = Multiply(turn, pose.quat);
   }
 }
 
@@ -156,11 +146,11 @@ Expected<TaskDefinition> AssemblePlayScene(const AssetLibrary& library, uint64_t
 
   const Vec3 fixture_shift{settings.fixture_shift_x * (2 * uniform() - 1), settings.fixture_shift_y * uniform(), 0};
   MoveRigidly(scene.scene, fixture.root_bodies, fixture_shift, settings.fixture_yaw * (2 * uniform() - 1));
-  if (const Body* first = FindBody(scene.scene, object.root_bodies.front()); first != nullptr) {
+  if (const int first = FindBody(scene.scene, object.root_bodies.front()); first >= 0) {
     Vec3 shift{0, 0, 0};
     for (size_t i = 0; i < 2; ++i) {
       const double at = settings.object_low[i] + (settings.object_high[i] - settings.object_low[i]) * uniform();
-      shift[i] = at - first->pose.pos[i];
+      shift[i] = at - scene.scene.bodies[first].pose.pos[i];
     }
     MoveRigidly(scene.scene, object.root_bodies, shift, 0);
   }
@@ -196,9 +186,7 @@ Expected<bool> PlaySceneSettles(TaskEnv& env, const AssetLibrary::Asset& fixture
     return InternalError("play scene: the simulator read " + std::to_string(readout.bodies.size()) + " bodies of " +
                          std::to_string(bodies.size()));
   }
-  auto distance = [](const Vec3& a, const Vec3& b) {
-    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-  };
+  auto distance = [](const Vec3& a, const Vec3& b) { return Norm(Sub(a, b)); };
   // the hand where it started (not caught in a leaf or a sash)
   if (distance(readout.hand, env.episode().layout.mocap) > 2 * tolerance_m) return false;
   auto in = [](const std::vector<std::string>& names, const std::string& name) {
